@@ -1,0 +1,60 @@
+# dryfrac — build, test and demo entry points.
+#   make            build/dryfrac (and build/libdryfrac.a)
+#   make check      build and run the whole test suite (tests/run_all.sh)
+#   make demo       small real coupled run + figures into out/demo
+#   make sanitize   ASan/UBSan build in build-asan/
+# CC=clang works too; MPI is used through the C bindings (libopenmpi-dev).
+CC      ?= gcc
+BUILD   ?= build
+OPT     ?= -O3 -march=x86-64-v2
+CFLAGS  ?= $(OPT) -g
+MPI_INC := -I/usr/lib/x86_64-linux-gnu/openmpi/include -I/usr/lib/x86_64-linux-gnu/openmpi/include/openmpi
+HDF5_INC := -I/usr/include/hdf5/serial
+HDF5_LIB := -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5
+MPI_LIB := -L/usr/lib/x86_64-linux-gnu/openmpi/lib -lmpi
+SUN_LIB := -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixband -lsundials_sunlinsolband
+ALL_CFLAGS := -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -fopenmp $(CFLAGS) $(HDF5_INC) $(MPI_INC) -Isrc -MMD -MP
+LDLIBS  := $(SUN_LIB) $(HDF5_LIB) $(MPI_LIB) -fopenmp -lm
+
+LIB_SRC := $(filter-out src/cli/main.c,$(wildcard src/*/*.c))
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
+TEST_SRC := $(wildcard tests/test_*.c)
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+BENCH_SRC := $(wildcard bench/bench_*.c)
+BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
+
+all: $(BUILD)/dryfrac $(TEST_BIN) $(BENCH_BIN)
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(BUILD)/libdryfrac.a: $(LIB_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/dryfrac: $(BUILD)/obj/src/cli/main.o $(BUILD)/libdryfrac.a
+	$(CC) $(ALL_CFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libdryfrac.a tests/check.h
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -Itests -o $@ $< $(BUILD)/libdryfrac.a $(LDLIBS)
+
+$(BUILD)/bench/%: bench/%.c $(BUILD)/libdryfrac.a
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -o $@ $< $(BUILD)/libdryfrac.a $(LDLIBS)
+
+check: all
+	BUILD=$(BUILD) tests/run_all.sh
+
+demo: $(BUILD)/dryfrac
+	scripts/demo.sh $(BUILD)
+
+sanitize:
+	$(MAKE) BUILD=build-asan OPT=-O1 CFLAGS="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer" all
+
+clean:
+	rm -rf build build-asan
+
+.PHONY: all check demo sanitize clean
+-include $(LIB_OBJ:.o=.d) $(BUILD)/obj/src/cli/main.d

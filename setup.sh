@@ -1,0 +1,15 @@
+#!/bin/sh
+# setup.sh — install what dryfrac needs on a fresh Debian machine (idempotent).
+# Needs root (apt-get). Packages: see README "Dependencies".
+set -e
+PKGS="build-essential libsundials-dev libhdf5-dev hdf5-tools libopenmpi-dev openmpi-bin gnuplot-nox valgrind"
+missing=""
+for p in $PKGS; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+    echo "setup.sh: installing$missing" >&2
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq || true
+    apt-get install -y -qq $missing >/dev/null
+fi

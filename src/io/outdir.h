@@ -1,0 +1,32 @@
+/* outdir.h — output directories: refuse to overwrite results (unless forced),
+ * create them only after input is validated, and write params.ini beside the data. */
+#ifndef DF_OUTDIR_H
+#define DF_OUTDIR_H
+
+#include <stdio.h>
+
+#include "core/params.h"
+
+/* Create dir (and parents). If it exists and is non-empty, fail with DF_EINPUT
+ * unless force, in which case its contents are removed first. */
+int outdir_prepare(const char *dir, int force, df_error *e);
+
+/* Write DIR/params.ini (effective parameters + version). */
+int outdir_write_params(const char *dir, const df_params *p, df_error *e);
+
+/* Open DIR/name for writing; NULL with e set on failure. */
+FILE *outdir_open(const char *dir, const char *name, const char *mode, df_error *e);
+
+/* Close a file opened for writing, reporting write errors (e.g. disk full). */
+int outdir_close(FILE *f, const char *what, df_error *e);
+
+/* Join dir and name into buf. Fails if it does not fit. */
+int outdir_path(char *buf, size_t n, const char *dir, const char *name, df_error *e);
+
+/* Remove dir and everything under it (used to undo a partial directory). */
+int outdir_remove(const char *dir);
+
+/* 1 if path exists. */
+int outdir_exists(const char *path);
+
+#endif

@@ -1,0 +1,78 @@
+/* lattice.h — the paper's cubic spring network (Sec. II.A, II.C): geometry,
+ * spring indexing by direction and node, natural lengths from theta_L
+ * (eqs. eqna0-eqna2), and the energy/force kernel (eqnEne, eq. 3).
+ * Lattice units: a0 = 1, forces in units of k1*a0 (Table I: k1 a0 = 1, k2 a0 = 0.5).
+ * Node (X,Y,Z), 0<=X<=N_x ..., Z = 0 is the top (drying) surface, z grows downward.
+ *
+ * Springs: LAT_NDIR = 9 directions d, each a lattice offset (dX,dY,dZ):
+ *   d = 0..2   n.n.   (1,0,0) (0,1,0) (0,0,1)                  stiffness k1, rest a0
+ *   d = 3..8   n.n.n. (1,1,0) (1,-1,0) (1,0,1) (1,0,-1) (0,1,1) (0,1,-1)  k2, rest sqrt2 a0
+ * Spring id sid = d * n_nodes + node(X,Y,Z) for the spring from (X,Y,Z) to
+ * (X+dX,Y+dY,Z+dZ); a slot is valid only if the far end is inside the lattice. */
+#ifndef DF_LATTICE_H
+#define DF_LATTICE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "core/error.h"
+#include "core/params.h"
+
+#define LAT_NDIR 9
+
+typedef struct lattice lattice;
+
+extern const int LAT_DIR[LAT_NDIR][3];
+
+int lattice_create(const df_params *p, lattice **out, df_error *e);
+void lattice_free(lattice *lat);
+
+/* Node counts per axis (N+1) and total. */
+void lattice_dims(const lattice *lat, int *sx, int *sy, int *sz);
+size_t lattice_n_nodes(const lattice *lat);
+size_t lattice_node(const lattice *lat, int X, int Y, int Z);
+
+/* Spring slots: 9 * n_nodes. */
+size_t lattice_n_slots(const lattice *lat);
+size_t lattice_spring_id(const lattice *lat, int X, int Y, int Z, int d);
+int lattice_slot_valid(const lattice *lat, size_t sid);            /* far end inside */
+void lattice_spring_ends(const lattice *lat, size_t sid, int *X, int *Y, int *Z, int *d);
+size_t lattice_n_springs(const lattice *lat);                      /* valid slots */
+
+int lattice_is_broken(const lattice *lat, size_t sid);
+void lattice_break(lattice *lat, size_t sid);                      /* irreversible */
+size_t lattice_n_broken(const lattice *lat);
+
+/* Natural lengths from theta_L per layer Z = 0..N_z (eq. eqna0: the mean of the
+ * two end nodes' theta_L). */
+void lattice_set_theta(lattice *lat, const double *theta_layer, double theta_S, double kappa);
+
+/* Signed spring force k(|r| - a): > 0 tension (stretched), < 0 compression.
+ * 0 for a broken spring. */
+double lattice_spring_force(const lattice *lat, size_t sid);
+
+/* Total elastic energy sum 1/2 k (a - |r|)^2 (eqnEne, each spring once). */
+double lattice_energy(const lattice *lat);
+/* Energy per layer Z (N_z+1 values): half of each spring's energy to each end. */
+void lattice_layer_energy(const lattice *lat, double *E_layer);
+/* Energy per node (n_nodes values), same split. */
+void lattice_node_energy(const lattice *lat, double *E_node);
+
+/* Positions, interleaved xyz (3*n_nodes doubles), lattice units. */
+double *lattice_positions(lattice *lat);
+const double *lattice_positions_const(const lattice *lat);
+/* Reset to the undeformed lattice r = (X,Y,Z). */
+void lattice_reset_positions(lattice *lat);
+
+/* Energy and gradient g = dE/dr (force = -g) at positions x (3*n_nodes).
+ * Deterministic for any thread count. Returns energy. */
+double lattice_energy_grad(const lattice *lat, const double *x, double *g);
+
+/* max over nodes of |F_alpha| at the current positions. */
+double lattice_max_residual(const lattice *lat);
+
+/* Broken-flag array access for checkpoints: one byte per slot (1 = broken). */
+const uint8_t *lattice_broken_flags(const lattice *lat);
+int lattice_set_broken_flags(lattice *lat, const uint8_t *flags, size_t n);
+
+#endif

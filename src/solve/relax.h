@@ -1,0 +1,46 @@
+/* relax.h — equilibrium of the spring network: minimise the elastic energy
+ * (eqnEne) until max |F_alpha| <= tol (or the paper's relative-energy rule).
+ * A relax_solver is created once per lattice and reused: it keeps work vectors
+ * and its preconditioner across calls and across breaks (warm starts). */
+#ifndef DF_RELAX_H
+#define DF_RELAX_H
+
+#include "core/error.h"
+#include "lattice/lattice.h"
+
+typedef struct relax_stats {
+    double energy;        /* lattice units */
+    double max_residual;  /* max |F_alpha| at exit */
+    long iterations;
+    long gradient_evals;
+    double seconds;
+} relax_stats;
+
+typedef enum { RELAX_METHOD_FAST = 0, RELAX_METHOD_CG = 1 } relax_method;
+
+typedef struct relax_options {
+    relax_method method;  /* FAST: preconditioned/accelerated; CG: plain Polak-Ribiere reference */
+    stop_rule stop;       /* STOP_FORCE or STOP_ENERGY */
+    double tol_force;     /* for STOP_FORCE */
+    double tol_energy;    /* for STOP_ENERGY: relative energy change */
+    long max_iter;
+} relax_options;
+
+typedef struct relax_solver relax_solver;
+
+int relax_create(lattice *lat, relax_solver **out, df_error *e);
+void relax_free(relax_solver *s);
+
+/* Global equilibrium from the current positions. */
+int relax_solve(relax_solver *s, const relax_options *opt, relax_stats *st, df_error *e);
+
+/* Relax only nodes with lo[i] <= coordinate <= hi[i] (node indices, clipped to
+ * the lattice); all other nodes stay fixed. Same stopping rule, evaluated on
+ * the free nodes. */
+int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const relax_options *opt, relax_stats *st,
+                    df_error *e);
+
+/* Tell the solver a spring broke (e.g. to update a preconditioner). */
+void relax_notify_break(relax_solver *s, size_t sid);
+
+#endif
