@@ -1,0 +1,21 @@
+/* figures.h — the paper's figures as PNG (gnuplot, pngcairo) from a run
+ * directory's own output files. Each family writes DIR/figures/<name>.png and
+ * the gnuplot script beside it (<name>.gp) so a referee can re-plot. A family
+ * whose input files are absent is skipped (returns DF_OK, *made = 0). */
+#ifndef DF_FIGURES_H
+#define DF_FIGURES_H
+
+#include "core/error.h"
+
+/* Water figures: water_param, water_s (sweep sub-directories), water_t, water_p,
+ * water_h, water_j, water_d. */
+int fig_water(const char *dir, int *made, df_error *e);
+/* Crack figures: typical, force, crack_t, crack_water, crack_p, crack_d. */
+int fig_cracks(const char *dir, int *made, df_error *e);
+/* Ensemble figures (averages with error bars). */
+int fig_ensemble(const char *dir, int *made, df_error *e);
+
+/* Run gnuplot on DIR/figures/<name>.gp (already written); DF_EIO if it fails. */
+int fig_run_gnuplot(const char *fig_dir, const char *name, df_error *e);
+
+#endif
