@@ -1,0 +1,222 @@
+/* polygons.c — connected components (union-find) of a cross-section's nodes
+ * through intact in-plane springs, their areas and numbers of neighbours. */
+#include "polygons.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int uf_find(int *parent, int a)
+{
+    while (parent[a] != a) {
+        parent[a] = parent[parent[a]];
+        a = parent[a];
+    }
+    return a;
+}
+
+static void uf_union(int *parent, int a, int b)
+{
+    a = uf_find(parent, a);
+    b = uf_find(parent, b);
+    if (a != b) {
+        if (a < b)
+            parent[b] = a;
+        else
+            parent[a] = b;
+    }
+}
+
+/* In-plane direction index of (dX,dY): 0 x, 1 y, 2 (1,1), 3 (1,-1); -1 otherwise. */
+static int plane_dir(int dX, int dY)
+{
+    if (dX == 1 && dY == 0)
+        return 0;
+    if (dX == 0 && dY == 1)
+        return 1;
+    if (dX == 1 && dY == 1)
+        return 2;
+    if (dX == 1 && dY == -1)
+        return 3;
+    return -1;
+}
+
+static const int PD[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
+
+typedef struct pair {
+    int a, b;
+} pair;
+
+static int cmp_pair(const void *x, const void *y)
+{
+    const pair *p = x, *q = y;
+    if (p->a != q->a)
+        return p->a < q->a ? -1 : 1;
+    return (p->b > q->b) - (p->b < q->b);
+}
+
+int polygons_plane(int nx, int ny, int Z, const poly_break *br, size_t n_br, int min_nodes, poly_plane_stats *out,
+                   df_error *e)
+{
+    int sx = nx + 1, sy = ny + 1, n = sx * sy;
+    unsigned char *broken = calloc((size_t)n * 4, 1);
+    int *parent = malloc((size_t)n * sizeof *parent);
+    int *size = calloc((size_t)n, sizeof *size);
+    unsigned char *edge = calloc((size_t)n, 1);
+    pair *adj = NULL;
+    size_t n_adj = 0;
+    int rc = DF_OK;
+    memset(out, 0, sizeof *out);
+    out->Z = Z;
+    if (!broken || !parent || !size || !edge) {
+        rc = df_error_set(e, DF_EMEM, "polygons: out of memory for a %dx%d plane", sx, sy);
+        goto done;
+    }
+    for (size_t i = 0; i < n_br; i++) {
+        const poly_break *b = &br[i];
+        int d = plane_dir(b->dX, b->dY);
+        if (b->Z != Z || d < 0)
+            continue;
+        if (b->X < 0 || b->X >= sx || b->Y < 0 || b->Y >= sy) {
+            rc = df_error_set(e, DF_EINPUT, "polygons: break at (%d,%d,%d) outside a %dx%d plane", b->X, b->Y, b->Z, nx, ny);
+            goto done;
+        }
+        if (!broken[(size_t)(b->Y * sx + b->X) * 4 + (size_t)d]) {
+            broken[(size_t)(b->Y * sx + b->X) * 4 + (size_t)d] = 1;
+            out->broken_in_plane++;
+        }
+    }
+    for (int i = 0; i < n; i++)
+        parent[i] = i;
+    for (int Y = 0; Y < sy; Y++)
+        for (int X = 0; X < sx; X++)
+            for (int d = 0; d < 4; d++) {
+                int X2 = X + PD[d][0], Y2 = Y + PD[d][1];
+                if (X2 < 0 || X2 >= sx || Y2 < 0 || Y2 >= sy || broken[(size_t)(Y * sx + X) * 4 + (size_t)d])
+                    continue;
+                uf_union(parent, Y * sx + X, Y2 * sx + X2);
+            }
+    for (int Y = 0; Y < sy; Y++)
+        for (int X = 0; X < sx; X++) {
+            int r = uf_find(parent, Y * sx + X);
+            size[r]++;
+            if (X == 0 || Y == 0 || X == nx || Y == ny)
+                edge[r] = 1;
+        }
+    /* neighbour pairs across broken n.n. springs */
+    adj = malloc((size_t)(out->broken_in_plane + 1) * 2 * sizeof *adj);
+    if (!adj) {
+        rc = df_error_set(e, DF_EMEM, "polygons: out of memory");
+        goto done;
+    }
+    for (int Y = 0; Y < sy; Y++)
+        for (int X = 0; X < sx; X++)
+            for (int d = 0; d < 2; d++) {
+                int X2 = X + PD[d][0], Y2 = Y + PD[d][1];
+                if (X2 >= sx || Y2 >= sy || !broken[(size_t)(Y * sx + X) * 4 + (size_t)d])
+                    continue;
+                int a = uf_find(parent, Y * sx + X), b = uf_find(parent, Y2 * sx + X2);
+                if (a == b)
+                    continue;
+                adj[n_adj++] = (pair){a, b};
+                adj[n_adj++] = (pair){b, a};
+            }
+    qsort(adj, n_adj, sizeof *adj, cmp_pair);
+    /* per-root distinct neighbours, counted only for neighbours that are cells (not debris) */
+    double sa = 0, sa2 = 0, ss = 0, ss2 = 0;
+    int cnt = 0;
+    size_t k = 0;
+    for (int i = 0; i < n; i++) {
+        if (parent[i] != i)
+            continue;
+        out->n_cells++;
+        int sides = 0;
+        while (k < n_adj && adj[k].a < i)
+            k++;
+        int last = -1;
+        while (k < n_adj && adj[k].a == i) {
+            if (adj[k].b != last && size[adj[k].b] >= min_nodes)
+                sides++;
+            last = adj[k].b;
+            k++;
+        }
+        if (edge[i] || size[i] < min_nodes)
+            continue;
+        out->n_interior++;
+        cnt++;
+        sa += size[i];
+        sa2 += (double)size[i] * size[i];
+        ss += sides;
+        ss2 += (double)sides * sides;
+        out->sides_hist[sides < 15 ? sides : 15]++;
+    }
+    if (cnt > 0) {
+        out->mean_area = sa / cnt;
+        out->mean_sides = ss / cnt;
+        if (cnt > 1) {
+            out->sem_area = sqrt(fmax(0, (sa2 - sa * sa / cnt) / (cnt - 1)) / cnt);
+            out->sem_sides = sqrt(fmax(0, (ss2 - ss * ss / cnt) / (cnt - 1)) / cnt);
+        }
+    }
+done:
+    free(broken);
+    free(parent);
+    free(size);
+    free(edge);
+    free(adj);
+    return rc;
+}
+
+int polygons_read_cracks(const char *path, double t_max, poly_break **out, size_t *n, df_error *e)
+{
+    FILE *f = fopen(path, "r");
+    *out = NULL;
+    *n = 0;
+    if (!f)
+        return df_error_set(e, DF_EINPUT, "cannot open '%s': %s", path, strerror(errno));
+    char line[512];
+    size_t cap = 1024, cnt = 0;
+    poly_break *arr = malloc(cap * sizeof *arr);
+    int rc = DF_OK, lineno = 0;
+    if (!arr) {
+        fclose(f);
+        return df_error_set(e, DF_EMEM, "out of memory");
+    }
+    if (!fgets(line, sizeof line, f) || strncmp(line, "t_h\tstep\tX\tY\tZ\tdX\tdY\tdZ", 24)) {
+        rc = df_error_set(e, DF_EINPUT, "'%s': not a dryfrac cracks.tsv (header must start 't_h step X Y Z dX dY dZ')", path);
+        goto fail;
+    }
+    lineno = 1;
+    while (fgets(line, sizeof line, f)) {
+        double t;
+        long step;
+        int X, Y, Z, dX, dY, dZ;
+        lineno++;
+        if (sscanf(line, "%lf %ld %d %d %d %d %d %d", &t, &step, &X, &Y, &Z, &dX, &dY, &dZ) != 8) {
+            rc = df_error_set(e, DF_EINPUT, "%s:%d: malformed row", path, lineno);
+            goto fail;
+        }
+        if (t > t_max || dZ != 0)
+            continue;
+        if (cnt == cap) {
+            poly_break *tmp = realloc(arr, 2 * cap * sizeof *arr);
+            if (!tmp) {
+                rc = df_error_set(e, DF_EMEM, "out of memory");
+                goto fail;
+            }
+            arr = tmp;
+            cap *= 2;
+        }
+        arr[cnt++] = (poly_break){X, Y, Z, dX, dY};
+    }
+    fclose(f);
+    *out = arr;
+    *n = cnt;
+    return DF_OK;
+fail:
+    fclose(f);
+    free(arr);
+    return rc;
+}
