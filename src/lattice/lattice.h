@@ -75,4 +75,32 @@ double lattice_max_residual(const lattice *lat);
 const uint8_t *lattice_broken_flags(const lattice *lat);
 int lattice_set_broken_flags(lattice *lat, const uint8_t *flags, size_t n);
 
+/* ---- additions (beyond the original contract) ---------------------------- */
+
+/* Incremented by every break / set_broken_flags (cheap cache key). */
+uint64_t lattice_broken_version(const lattice *lat);
+/* theta_L per layer as last set (N_z+1 values). */
+const double *lattice_theta(const lattice *lat);
+/* Natural length a of slot sid (eq. eqna0) and current length |r|. */
+double lattice_rest_length(const lattice *lat, size_t sid);
+double lattice_spring_length(const lattice *lat, size_t sid);
+
+/* Energy and gradient restricted to a box of nodes [lo,hi] (inclusive, clipped):
+ * returns the energy of every spring with an end in the box (plus a few corner
+ * springs within one node of it), and g = dE/dr on the box nodes. g is a full
+ * 3*n_nodes array; entries on the box grown by one node are overwritten (only
+ * the box entries are meaningful). Cost ~ box volume. */
+double lattice_energy_grad_box(const lattice *lat, const double *x, double *g, const int lo[3], const int hi[3]);
+/* Gauss-Newton spring Hessian times v at positions x: per spring
+ * k[(1 - a/l)_+ (I - n n^T) + n n^T] (y, v: 3*n_nodes). */
+void lattice_hess_vec(const lattice *lat, const double *x, const double *v, double *y);
+/* max |F_alpha| over the nodes of a box (allocates a scratch gradient). */
+double lattice_max_residual_box(const lattice *lat, const int lo[3], const int hi[3]);
+/* Signed force of every slot (9*n_nodes values; 0 for invalid or broken). */
+void lattice_spring_forces(const lattice *lat, double *F);
+/* Most loaded spring starting at a node of the box: tension k(|r|-a) if
+ * magnitude = 0, else |force|. Ties: lowest sid. Returns sid (SIZE_MAX if none),
+ * its (signed or absolute) force in *fmax. */
+size_t lattice_max_force_box(const lattice *lat, const int lo[3], const int hi[3], int magnitude, double *fmax);
+
 #endif

@@ -43,4 +43,14 @@ int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const rel
 /* Tell the solver a spring broke (e.g. to update a preconditioner). */
 void relax_notify_break(relax_solver *s, size_t sid);
 
+/* ---- additions ------------------------------------------------------------
+ * relax_solve / relax_solve_box return DF_OK when the stopping rule is met,
+ * DF_ENUM (stats still filled) when max_iter is reached, the line search stalls
+ * above tol_force, or a NaN appears. Positions are updated in place
+ * (lattice_positions). st->energy: total energy for relax_solve; for
+ * relax_solve_box the energy of the springs touching the box only. */
+
+/* Options from df_params: method FAST, elastic.stop/tol_force/tol_energy/max_iter. */
+void relax_options_from_params(const df_params *p, relax_options *opt);
+
 #endif

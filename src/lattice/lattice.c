@@ -1,0 +1,484 @@
+/* lattice.c — the paper's cubic n.n. + n.n.n. spring network (Sec. II.A, II.C):
+ * geometry and spring slots, natural lengths from theta_L (eqs. eqna0-eqna2),
+ * energy (eqnEne) and node forces (eq. 3) by a matrix-free plane/direction kernel. */
+#include "lattice/lattice_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+const int LAT_DIR[LAT_NDIR][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, -1, 0},
+                                  {1, 0, 1}, {1, 0, -1}, {0, 1, 1}, {0, 1, -1}};
+
+int lattice_create(const df_params *p, lattice **out, df_error *e)
+{
+    *out = NULL;
+    int sx = p->lattice.N_x + 1, sy = p->lattice.N_y + 1, sz = p->lattice.N_z + 1;
+    if (sx < 2 || sy < 2 || sz < 2 || sx > LAT_MAXROW || sy > LAT_MAXROW || sz > LAT_MAXROW)
+        return df_error_set(e, DF_EINPUT, "lattice: N_x, N_y, N_z must be in [1, %d] (got %d, %d, %d)", LAT_MAXROW - 1,
+                            sx - 1, sy - 1, sz - 1);
+    lattice *L = calloc(1, sizeof *L);
+    if (!L)
+        return df_error_set(e, DF_EMEM, "lattice: out of memory");
+    L->sx = sx;
+    L->sy = sy;
+    L->sz = sz;
+    L->n = (size_t)sx * sy * sz;
+    L->theta_S = p->water.theta_S;
+    L->kappa = p->elastic.kappa;
+    L->rest = malloc(sizeof(double) * LAT_NDIR * sz);
+    L->theta = malloc(sizeof(double) * sz);
+    L->x = malloc(sizeof(double) * 3 * L->n);
+    L->broken = calloc((size_t)LAT_NDIR * L->n, 1);
+    if (!L->rest || !L->theta || !L->x || !L->broken) {
+        lattice_free(L);
+        return df_error_set(e, DF_EMEM, "lattice: out of memory for %zu nodes", (size_t)sx * sy * sz);
+    }
+    for (int d = 0; d < LAT_NDIR; d++) {
+        const int *o = LAT_DIR[d];
+        L->k[d] = d < 3 ? p->elastic.k1 : p->elastic.k2;
+        L->a0[d] = d < 3 ? 1.0 : sqrt(2.0);
+        L->off[d] = o[0] + (long)sx * (o[1] + (long)sy * o[2]);
+        int lo[3], hi[3];
+        lat_dir_range(L, d, lo, hi);
+        L->n_springs += (size_t)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
+    }
+    for (int Z = 0; Z < sz; Z++)
+        L->theta[Z] = L->theta_S;
+    lattice_set_theta(L, L->theta, L->theta_S, L->kappa);
+    lattice_reset_positions(L);
+    *out = L;
+    return DF_OK;
+}
+
+void lattice_free(lattice *L)
+{
+    if (!L)
+        return;
+    free(L->rest);
+    free(L->theta);
+    free(L->x);
+    free(L->broken);
+    free(L);
+}
+
+void lattice_dims(const lattice *L, int *sx, int *sy, int *sz)
+{
+    *sx = L->sx;
+    *sy = L->sy;
+    *sz = L->sz;
+}
+size_t lattice_n_nodes(const lattice *L) { return L->n; }
+size_t lattice_node(const lattice *L, int X, int Y, int Z) { return (size_t)X + (size_t)L->sx * (Y + (size_t)L->sy * Z); }
+size_t lattice_n_slots(const lattice *L) { return (size_t)LAT_NDIR * L->n; }
+size_t lattice_spring_id(const lattice *L, int X, int Y, int Z, int d) { return (size_t)d * L->n + lattice_node(L, X, Y, Z); }
+
+static void node_xyz(const lattice *L, size_t i, int *X, int *Y, int *Z)
+{
+    *X = (int)(i % L->sx);
+    *Y = (int)((i / L->sx) % L->sy);
+    *Z = (int)(i / ((size_t)L->sx * L->sy));
+}
+
+void lattice_spring_ends(const lattice *L, size_t sid, int *X, int *Y, int *Z, int *d)
+{
+    *d = (int)(sid / L->n);
+    node_xyz(L, sid % L->n, X, Y, Z);
+}
+
+int lattice_slot_valid(const lattice *L, size_t sid)
+{
+    if (sid >= lattice_n_slots(L))
+        return 0;
+    int X, Y, Z, d;
+    lattice_spring_ends(L, sid, &X, &Y, &Z, &d);
+    int lo[3], hi[3];
+    lat_dir_range(L, d, lo, hi);
+    return X >= lo[0] && X <= hi[0] && Y >= lo[1] && Y <= hi[1] && Z >= lo[2] && Z <= hi[2];
+}
+
+size_t lattice_n_springs(const lattice *L) { return L->n_springs; }
+int lattice_is_broken(const lattice *L, size_t sid) { return sid < lattice_n_slots(L) && L->broken[sid]; }
+
+void lattice_break(lattice *L, size_t sid)
+{
+    if (!lattice_slot_valid(L, sid) || L->broken[sid])
+        return;
+    L->broken[sid] = 1;
+    L->n_broken++;
+    L->broken_version++;
+}
+
+size_t lattice_n_broken(const lattice *L) { return L->n_broken; }
+uint64_t lattice_broken_version(const lattice *L) { return L->broken_version; }
+
+void lattice_set_theta(lattice *L, const double *theta_layer, double theta_S, double kappa)
+{
+    if (theta_layer != L->theta)
+        memcpy(L->theta, theta_layer, sizeof(double) * L->sz);
+    L->theta_S = theta_S;
+    L->kappa = kappa;
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int dz = LAT_DIR[d][2];
+        for (int Z = 0; Z < L->sz; Z++) {
+            int Z2 = Z + dz;
+            if (Z2 < 0 || Z2 >= L->sz)
+                Z2 = Z;
+            /* eq. eqna0: a = a0 (1 + kappa((theta_a + theta_b)/2 - theta_S)) */
+            L->rest[d * L->sz + Z] = L->a0[d] * (1.0 + kappa * (0.5 * (L->theta[Z] + L->theta[Z2]) - theta_S));
+        }
+    }
+}
+
+const double *lattice_theta(const lattice *L) { return L->theta; }
+
+double lattice_rest_length(const lattice *L, size_t sid)
+{
+    int X, Y, Z, d;
+    lattice_spring_ends(L, sid, &X, &Y, &Z, &d);
+    return L->rest[d * L->sz + Z];
+}
+
+double lattice_spring_length(const lattice *L, size_t sid)
+{
+    int d = (int)(sid / L->n);
+    size_t i = sid % L->n, j = (size_t)((long)i + L->off[d]);
+    const double *xi = L->x + 3 * i, *xj = L->x + 3 * j;
+    double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+double lattice_spring_force(const lattice *L, size_t sid)
+{
+    if (!lattice_slot_valid(L, sid) || L->broken[sid])
+        return 0.0;
+    int d = (int)(sid / L->n);
+    return L->k[d] * (lattice_spring_length(L, sid) - lattice_rest_length(L, sid));
+}
+
+static double spring_energy(const lattice *L, size_t sid)
+{
+    int d = (int)(sid / L->n);
+    double dl = lattice_spring_length(L, sid) - lattice_rest_length(L, sid);
+    return 0.5 * L->k[d] * dl * dl;
+}
+
+/* Energy of the springs starting in plane Z (fixed order: d, Y, X). */
+static double plane_energy(const lattice *L, int Z)
+{
+    double e = 0.0;
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int lo[3], hi[3];
+        lat_dir_range(L, d, lo, hi);
+        if (Z < lo[2] || Z > hi[2])
+            continue;
+        for (int Y = lo[1]; Y <= hi[1]; Y++)
+            for (int X = lo[0]; X <= hi[0]; X++) {
+                size_t sid = lattice_spring_id(L, X, Y, Z, d);
+                if (!L->broken[sid])
+                    e += spring_energy(L, sid);
+            }
+    }
+    return e;
+}
+
+double lattice_energy(const lattice *L)
+{
+    double ep[LAT_MAXROW];
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < L->sz; Z++)
+        ep[Z] = plane_energy(L, Z);
+    double e = 0.0;
+    for (int Z = 0; Z < L->sz; Z++)
+        e += ep[Z];
+    return e;
+}
+
+/* Serial, used for output only. */
+static void split_energy(const lattice *L, double *E_node, double *E_layer)
+{
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int lo[3], hi[3];
+        lat_dir_range(L, d, lo, hi);
+        for (int Z = lo[2]; Z <= hi[2]; Z++)
+            for (int Y = lo[1]; Y <= hi[1]; Y++)
+                for (int X = lo[0]; X <= hi[0]; X++) {
+                    size_t i = lattice_node(L, X, Y, Z), sid = (size_t)d * L->n + i;
+                    if (L->broken[sid])
+                        continue;
+                    double h = 0.5 * spring_energy(L, sid);
+                    if (E_node) {
+                        E_node[i] += h;
+                        E_node[(size_t)((long)i + L->off[d])] += h;
+                    }
+                    if (E_layer) {
+                        E_layer[Z] += h;
+                        E_layer[Z + LAT_DIR[d][2]] += h;
+                    }
+                }
+    }
+}
+
+void lattice_layer_energy(const lattice *L, double *E_layer)
+{
+    memset(E_layer, 0, sizeof(double) * L->sz);
+    split_energy(L, NULL, E_layer);
+}
+
+void lattice_node_energy(const lattice *L, double *E_node)
+{
+    memset(E_node, 0, sizeof(double) * L->n);
+    split_energy(L, E_node, NULL);
+}
+
+double *lattice_positions(lattice *L) { return L->x; }
+const double *lattice_positions_const(const lattice *L) { return L->x; }
+
+void lattice_reset_positions(lattice *L)
+{
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int Y = 0; Y < L->sy; Y++)
+            for (int X = 0; X < L->sx; X++) {
+                double *r = L->x + 3 * lattice_node(L, X, Y, Z);
+                r[0] = X;
+                r[1] = Y;
+                r[2] = Z;
+            }
+}
+
+int lat_clip_box(const lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3])
+{
+    int s[3] = {L->sx, L->sy, L->sz};
+    for (int c = 0; c < 3; c++) {
+        clo[c] = lo[c] < 0 ? 0 : lo[c];
+        chi[c] = hi[c] > s[c] - 1 ? s[c] - 1 : hi[c];
+        if (clo[c] > chi[c])
+            return 0;
+    }
+    return 1;
+}
+
+/* ---- the matrix-free kernel ------------------------------------------------ */
+
+/* One row of springs of direction d: nodes base+X0 .. base+X0+m-1. */
+static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
+                         const double *v, double *y, double *fx, double *fy, double *fz)
+{
+    const long off = L->off[d];
+    const double kd = L->k[d];
+    const uint8_t *br = L->broken + (size_t)d * L->n + i0;
+    const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
+    double e = 0.0;
+    if (op == LAT_OP_GRAD) {
+        for (int t = 0; t < m; t++) {
+            double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
+            double l = sqrt(dx * dx + dy * dy + dz * dz);
+            double kk = kd * (double)(1 - br[t]);
+            double dl = l - a;
+            e += 0.5 * kk * dl * dl;
+            double c = kk * dl / (l + (double)(l == 0.0)); /* |r| = 0: direction undefined, force 0 */
+            fx[t] = c * dx;
+            fy[t] = c * dy;
+            fz[t] = c * dz;
+        }
+    } else if (op == LAT_OP_HESS) {
+        const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
+        for (int t = 0; t < m; t++) {
+            double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
+            double ux = vj[3 * t] - vi[3 * t], uy = vj[3 * t + 1] - vi[3 * t + 1], uz = vj[3 * t + 2] - vi[3 * t + 2];
+            double l = sqrt(dx * dx + dy * dy + dz * dz);
+            double kk = kd * (double)(1 - br[t]);
+            double il = 1.0 / (l + (double)(l == 0.0));
+            double s = 1.0 - a * il;
+            s = s > 0.0 ? s : 0.0; /* compressed: drop the negative transverse term (SPD) */
+            s = l == 0.0 ? 0.0 : s;
+            double nx = dx * il, ny = dy * il, nz = dz * il;
+            double nu = (1.0 - s) * (nx * ux + ny * uy + nz * uz);
+            fx[t] = kk * (s * ux + nu * nx);
+            fy[t] = kk * (s * uy + nu * ny);
+            fz[t] = kk * (s * uz + nu * nz);
+        }
+    } else {
+        const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
+        const int *o = LAT_DIR[d];
+        double inv = 1.0 / L->a0[d];
+        double nx = o[0] * inv, ny = o[1] * inv, nz = o[2] * inv;
+        for (int t = 0; t < m; t++) {
+            double ux = vj[3 * t] - vi[3 * t], uy = vj[3 * t + 1] - vi[3 * t + 1], uz = vj[3 * t + 2] - vi[3 * t + 2];
+            double kk = kd * (double)(1 - br[t]);
+            double nu = kk * (nx * ux + ny * uy + nz * uz);
+            fx[t] = nu * nx;
+            fy[t] = nu * ny;
+            fz[t] = nu * nz;
+        }
+    }
+    double *yi = y + 3 * i0, *yj = y + 3 * (size_t)((long)i0 + off);
+    for (int t = 0; t < m; t++) {
+        yi[3 * t] -= fx[t];
+        yi[3 * t + 1] -= fy[t];
+        yi[3 * t + 2] -= fz[t];
+    }
+    for (int t = 0; t < m; t++) {
+        yj[3 * t] += fx[t];
+        yj[3 * t + 1] += fy[t];
+        yj[3 * t + 2] += fz[t];
+    }
+    return e;
+}
+
+static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v, double *y,
+                           const int lo[3], const int hi[3])
+{
+    double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
+    double e = 0.0;
+    for (int d = 0; d < LAT_NDIR; d++) {
+        const int *o = LAT_DIR[d];
+        int dlo[3], dhi[3], r0[3], r1[3];
+        lat_dir_range(L, d, dlo, dhi);
+        for (int c = 0; c < 3; c++) {
+            r0[c] = lo[c] - (o[c] > 0 ? o[c] : 0);
+            r1[c] = hi[c] - (o[c] < 0 ? o[c] : 0);
+            if (r0[c] < dlo[c])
+                r0[c] = dlo[c];
+            if (r1[c] > dhi[c])
+                r1[c] = dhi[c];
+        }
+        if (Z < r0[2] || Z > r1[2] || r0[0] > r1[0])
+            continue;
+        double a = L->rest[d * L->sz + Z];
+        for (int Y = r0[1]; Y <= r1[1]; Y++)
+            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, y, fx, fy, fz);
+    }
+    return e;
+}
+
+double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
+                  const int hi[3])
+{
+    int glo[3], ghi[3];
+    int s[3] = {L->sx, L->sy, L->sz};
+    for (int c = 0; c < 3; c++) {
+        glo[c] = lo[c] > 0 ? lo[c] - 1 : 0;
+        ghi[c] = hi[c] < s[c] - 1 ? hi[c] + 1 : s[c] - 1;
+    }
+    double ep[LAT_MAXROW];
+    const int z0 = glo[2], z1 = ghi[2];
+    const long work = (long)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (z1 - z0 + 1);
+#pragma omp parallel if (work > 4096)
+    {
+#pragma omp for schedule(static)
+        for (int Z = z0; Z <= z1; Z++)
+            for (int Y = glo[1]; Y <= ghi[1]; Y++)
+                memset(y + 3 * lattice_node(L, glo[0], Y, Z), 0, sizeof(double) * 3 * (ghi[0] - glo[0] + 1));
+        /* springs from plane Z touch planes Z-1..Z+1: planes of one colour (Z mod 3) never collide */
+        for (int col = 0; col < 3; col++) {
+#pragma omp for schedule(static)
+            for (int Z = z0 + col; Z <= z1; Z += 3)
+                ep[Z] = plane_kernel(L, op, Z, x, v, y, lo, hi);
+        }
+    }
+    double e = 0.0;
+    for (int Z = z0; Z <= z1; Z++)
+        e += ep[Z];
+    return e;
+}
+
+double lattice_energy_grad(const lattice *L, const double *x, double *g)
+{
+    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
+    return lat_kernel(L, LAT_OP_GRAD, x, NULL, g, lo, hi);
+}
+
+double lattice_energy_grad_box(const lattice *L, const double *x, double *g, const int lo[3], const int hi[3])
+{
+    int clo[3], chi[3];
+    if (!lat_clip_box(L, lo, hi, clo, chi))
+        return 0.0;
+    return lat_kernel(L, LAT_OP_GRAD, x, NULL, g, clo, chi);
+}
+
+void lattice_hess_vec(const lattice *L, const double *x, const double *v, double *y)
+{
+    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
+    lat_kernel(L, LAT_OP_HESS, x, v, y, lo, hi);
+}
+
+double lattice_max_residual_box(const lattice *L, const int lo[3], const int hi[3])
+{
+    int clo[3], chi[3];
+    if (!lat_clip_box(L, lo, hi, clo, chi))
+        return 0.0;
+    double *g = malloc(sizeof(double) * 3 * L->n);
+    if (!g)
+        return INFINITY;
+    lat_kernel(L, LAT_OP_GRAD, L->x, NULL, g, clo, chi);
+    double m = 0.0;
+    for (int Z = clo[2]; Z <= chi[2]; Z++)
+        for (int Y = clo[1]; Y <= chi[1]; Y++)
+            for (int X = clo[0]; X <= chi[0]; X++) {
+                const double *gi = g + 3 * lattice_node(L, X, Y, Z);
+                double f = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
+                if (isnan(f) || f > m)
+                    m = f; /* NaN propagates */
+            }
+    free(g);
+    return m;
+}
+
+double lattice_max_residual(const lattice *L)
+{
+    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
+    return lattice_max_residual_box(L, lo, hi);
+}
+
+void lattice_spring_forces(const lattice *L, double *F)
+{
+    const size_t ns = lattice_n_slots(L);
+#pragma omp parallel for schedule(static)
+    for (size_t sid = 0; sid < ns; sid++)
+        F[sid] = lattice_spring_force(L, sid);
+}
+
+size_t lattice_max_force_box(const lattice *L, const int lo[3], const int hi[3], int magnitude, double *fmax)
+{
+    int clo[3], chi[3];
+    size_t best = (size_t)-1;
+    double bf = -INFINITY;
+    if (lat_clip_box(L, lo, hi, clo, chi))
+        for (int d = 0; d < LAT_NDIR; d++)
+            for (int Z = clo[2]; Z <= chi[2]; Z++)
+                for (int Y = clo[1]; Y <= chi[1]; Y++)
+                    for (int X = clo[0]; X <= chi[0]; X++) {
+                        size_t sid = lattice_spring_id(L, X, Y, Z, d);
+                        if (!lattice_slot_valid(L, sid) || L->broken[sid])
+                            continue;
+                        double f = lattice_spring_force(L, sid);
+                        if (magnitude)
+                            f = fabs(f);
+                        if (f > bf || (f == bf && sid < best)) {
+                            bf = f;
+                            best = sid;
+                        }
+                    }
+    if (fmax)
+        *fmax = bf;
+    return best;
+}
+
+const uint8_t *lattice_broken_flags(const lattice *L) { return L->broken; }
+
+int lattice_set_broken_flags(lattice *L, const uint8_t *flags, size_t n)
+{
+    if (n != lattice_n_slots(L))
+        return DF_EINPUT;
+    size_t nb = 0;
+    for (size_t s = 0; s < n; s++) {
+        if (flags[s] > 1 || (flags[s] && !lattice_slot_valid(L, s)))
+            return DF_EINPUT;
+        nb += flags[s];
+    }
+    memcpy(L->broken, flags, n);
+    L->n_broken = nb;
+    L->broken_version++;
+    return DF_OK;
+}

@@ -1,0 +1,55 @@
+/* lattice_impl.h — internal layout of the spring lattice, shared by the
+ * lattice kernels and the solvers in src/solve (same owner). Structure of
+ * arrays per direction: broken[d*n + node]; natural length per (d, layer Z)
+ * (eq. eqna0 depends on Z only, because theta_L depends on z only). */
+#ifndef DF_LATTICE_IMPL_H
+#define DF_LATTICE_IMPL_H
+
+#include "lattice/lattice.h"
+
+#define LAT_MAXROW 1024 /* max nodes per X row (params allow N_x <= 1000) */
+
+struct lattice {
+    int sx, sy, sz;          /* nodes per axis */
+    size_t n;                /* nodes */
+    size_t n_springs;        /* valid slots */
+    size_t n_broken;
+    double k[LAT_NDIR];      /* stiffness per direction (k1 or k2) */
+    double a0[LAT_NDIR];     /* a0 or sqrt2 a0 (a0 = 1) */
+    long off[LAT_NDIR];      /* node-index offset of the far end */
+    double *rest;            /* rest[d*sz + Z]: natural length of springs starting in layer Z */
+    double *theta;           /* theta_L per layer (sz) */
+    double theta_S, kappa;
+    double *x;               /* positions, interleaved xyz */
+    uint8_t *broken;         /* per slot */
+    uint64_t broken_version; /* incremented by every break (for caches) */
+};
+
+/* Start-node ranges of direction d whose far end is inside the lattice. */
+static inline void lat_dir_range(const struct lattice *L, int d, int lo[3], int hi[3])
+{
+    const int *o = LAT_DIR[d];
+    int s[3] = {L->sx, L->sy, L->sz};
+    for (int c = 0; c < 3; c++) {
+        lo[c] = o[c] < 0 ? -o[c] : 0;
+        hi[c] = s[c] - 1 - (o[c] > 0 ? o[c] : 0);
+    }
+}
+
+/* Kernel operations of the plane/direction driver. */
+typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2 } lat_op;
+
+/* Matrix-free driver over springs with at least one end in box [lo,hi]
+ * (already clipped). GRAD: y = dE/dr at x (returns energy of those springs).
+ * HESS: y = H(x) v with the spring Hessian k[(1-a/l)_+ (I - nn^T) + nn^T].
+ * K0: y = K0 v, the reference stiffness k n0 n0^T (undeformed lattice).
+ * y is zeroed on the box grown by one node and accumulated there; only the
+ * box entries are meaningful. Plane-coloured scatter: deterministic for any
+ * thread count. */
+double lat_kernel(const struct lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
+                  const int hi[3]);
+
+/* Clip a box to the lattice; returns 0 if empty. */
+int lat_clip_box(const struct lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3]);
+
+#endif

@@ -1,0 +1,242 @@
+/* relax.c — equilibrium of the spring network: minimise the elastic energy
+ * (eqnEne) until max |F_alpha| (eq. 3) <= tol_force, or the paper's relative
+ * energy rule. RELAX_METHOD_CG: Polak-Ribiere(+) nonlinear CG with a secant
+ * line search on the directional derivative; RELAX_METHOD_FAST: see newton.c. */
+#define _POSIX_C_SOURCE 200809L
+#include "solve/relax.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "solve/region.h"
+#include "solve/relax_impl.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+int relax_create(lattice *lat, relax_solver **out, df_error *e)
+{
+    *out = NULL;
+    relax_solver *s = calloc(1, sizeof *s);
+    if (!s)
+        return df_error_set(e, DF_EMEM, "relax: out of memory");
+    s->L = lat;
+    size_t n3 = 3 * lattice_n_nodes(lat);
+    s->n3 = n3;
+    double **v[] = {&s->g, &s->gt, &s->d, &s->x0};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
+        *v[i] = calloc(n3, sizeof(double));
+        if (!*v[i]) {
+            relax_free(s);
+            return df_error_set(e, DF_EMEM, "relax: out of memory for %zu nodes", n3 / 3);
+        }
+    }
+    *out = s;
+    return DF_OK;
+}
+
+void relax_free(relax_solver *s)
+{
+    if (!s)
+        return;
+    newton_free(s);
+    free(s->g);
+    free(s->gt);
+    free(s->d);
+    free(s->x0);
+    free(s);
+}
+
+void relax_notify_break(relax_solver *s, size_t sid)
+{
+    /* The preconditioner is keyed on the lattice's broken set itself (see
+     * newton.c), so nothing needs to be remembered here. */
+    (void)s;
+    (void)sid;
+}
+
+int relax_stop_energy(double E_new, double E_old, double tol)
+{
+    /* Numerical Recipes frprmn: 2|f_new - f_old| <= ftol (|f_new| + |f_old| + EPS) */
+    return 2.0 * fabs(E_new - E_old) <= tol * (fabs(E_new) + fabs(E_old) + 1e-10);
+}
+
+/* Polak-Ribiere(+) CG on the free nodes of region R (others fixed). */
+int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
+{
+    const lattice *L = s->L;
+    double *x = s->L->x, *g = s->g, *gt = s->gt, *d = s->d, *x0 = s->x0;
+    long nge = 0, it = 0;
+    int rc = DF_OK;
+    double E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+    nge++;
+    double res = region_max_norm(R, g);
+    if (!isfinite(E) || !isfinite(res)) {
+        rc = df_error_set(e, DF_ENUM, "relax: non-finite energy or force at the start (E = %g)", E);
+        goto done;
+    }
+    const double kdiag = 2.0 * L->k[0] + 4.0 * L->k[3];
+    double t_prev = 0.0, gd_prev = 0.0;
+    double gg = region_dot(R, g, g);
+    region_axpby(R, -1.0, g, 0.0, d);
+    int restarted = 0;
+    while (!(opt->stop == STOP_FORCE && res <= opt->tol_force) && R->nodes > 0) {
+        if (it >= opt->max_iter) {
+            rc = df_error_set(e, DF_ENUM, "relax: no convergence in %ld iterations (max residual %.3g > %.3g)", it, res,
+                              opt->tol_force);
+            break;
+        }
+        double gd = region_dot(R, g, d);
+        if (!(gd < 0.0)) {
+            region_axpby(R, -1.0, g, 0.0, d);
+            gd = -gg;
+        }
+        if (gd == 0.0)
+            break; /* zero gradient on every free node */
+        double tt = t_prev > 0.0 ? t_prev * gd_prev / gd : 1.0 / (kdiag > 0 ? kdiag : 1.0);
+        if (!(tt > 0.0) || !isfinite(tt))
+            tt = 1.0 / (kdiag > 0 ? kdiag : 1.0);
+        region_copy(R, x, x0);
+        double t_lo = 0.0, p_lo = gd, t_hi = INFINITY, p_hi = 0.0, Et = E, pt = gd;
+        const double tolE = 1e-12 * fabs(E);
+        int ok = 0;
+        for (int ls = 0; ls < 40; ls++) {
+            region_xpty(R, x0, tt, d, x);
+            Et = lat_kernel(L, LAT_OP_GRAD, x, NULL, gt, R->lo, R->hi);
+            nge++;
+            pt = region_dot(R, gt, d);
+            if (!isfinite(Et) || !isfinite(pt)) {
+                t_hi = tt;
+                p_hi = INFINITY;
+                tt = 0.5 * (t_lo + tt);
+                continue;
+            }
+            int dec = Et <= E + 1e-4 * tt * gd + tolE;
+            if (dec && fabs(pt) <= 0.1 * fabs(gd)) {
+                ok = 1;
+                break;
+            }
+            if (dec && pt < 0.0) {
+                t_lo = tt;
+                p_lo = pt;
+            } else {
+                t_hi = tt;
+                p_hi = pt;
+            }
+            double tn;
+            if (isfinite(t_hi)) {
+                if (p_hi > 0.0 && isfinite(p_hi) && p_hi > p_lo)
+                    tn = t_lo - p_lo * (t_hi - t_lo) / (p_hi - p_lo);
+                else
+                    tn = 0.5 * (t_lo + t_hi);
+                double w = t_hi - t_lo;
+                if (!(tn >= t_lo + 0.05 * w))
+                    tn = t_lo + 0.05 * w;
+                if (!(tn <= t_hi - 0.05 * w))
+                    tn = t_hi - 0.05 * w;
+            } else {
+                /* still descending: extrapolate by the secant through (0, gd) */
+                tn = (p_lo > gd) ? t_lo * gd / (gd - p_lo) : 4.0 * t_lo;
+                if (!(tn >= 1.5 * t_lo))
+                    tn = 1.5 * t_lo;
+                if (tn > 8.0 * t_lo)
+                    tn = 8.0 * t_lo;
+            }
+            tt = tn;
+        }
+        if (!ok && !(Et < E)) {
+            region_copy(R, x0, x);
+            if (restarted) {
+                /* cannot decrease the energy any more: round-off floor */
+                lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+                nge++;
+                if (opt->stop == STOP_FORCE)
+                    rc = df_error_set(e, DF_ENUM, "relax: line search stalled at max residual %.3g (tol %.3g)", res,
+                                      opt->tol_force);
+                break;
+            }
+            /* recompute g at x0 (gt is spoilt), restart along steepest descent */
+            E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+            nge++;
+            gg = region_dot(R, g, g);
+            region_axpby(R, -1.0, g, 0.0, d);
+            t_prev = 0.0;
+            restarted = 1;
+            continue;
+        }
+        restarted = 0;
+        it++;
+        double E_old = E;
+        E = Et;
+        double *tmp = g;
+        g = gt;
+        gt = tmp;
+        res = region_max_norm(R, g);
+        if (opt->stop == STOP_ENERGY && relax_stop_energy(E, E_old, opt->tol_energy))
+            break;
+        double gg_new = region_dot(R, g, g), g_gold = region_dot(R, g, gt);
+        double beta = (gg_new - g_gold) / gg;
+        if (!(beta > 0.0))
+            beta = 0.0;
+        region_axpby(R, -1.0, g, beta, d);
+        gg = gg_new;
+        t_prev = tt;
+        gd_prev = gd;
+    }
+done:
+    /* keep s->g the gradient at the final point (pointer swap may have moved it) */
+    if (g != s->g)
+        region_copy(R, g, s->g);
+    st->energy = E;
+    st->max_residual = res;
+    st->iterations = it;
+    st->gradient_evals = nge;
+    return rc;
+}
+
+static int solve_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
+{
+    double t0 = now_s();
+    relax_stats tmp;
+    if (!st)
+        st = &tmp;
+    memset(st, 0, sizeof *st);
+    int rc;
+    if (opt->method == RELAX_METHOD_FAST)
+        rc = relax_newton_region(s, R, opt, st, e);
+    else
+        rc = relax_cg_region(s, R, opt, st, e);
+    st->seconds = now_s() - t0;
+    return rc;
+}
+
+int relax_solve(relax_solver *s, const relax_options *opt, relax_stats *st, df_error *e)
+{
+    int lo[3] = {0, 0, 0}, hi[3] = {s->L->sx - 1, s->L->sy - 1, s->L->sz - 1};
+    region R;
+    region_init(&R, s->L, lo, hi);
+    return solve_region(s, &R, opt, st, e);
+}
+
+int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const relax_options *opt, relax_stats *st,
+                    df_error *e)
+{
+    region R;
+    region_init(&R, s->L, lo, hi);
+    return solve_region(s, &R, opt, st, e);
+}
+
+void relax_options_from_params(const df_params *p, relax_options *opt)
+{
+    opt->method = RELAX_METHOD_FAST;
+    opt->stop = p->elastic.stop;
+    opt->tol_force = p->elastic.tol_force;
+    opt->tol_energy = p->elastic.tol_energy;
+    opt->max_iter = p->elastic.max_iter;
+}

@@ -1,0 +1,25 @@
+/* relax_impl.h — internals of the equilibrium solver shared by relax.c (CG)
+ * and newton.c (Newton-Krylov with a multigrid preconditioner). */
+#ifndef DF_RELAX_IMPL_H
+#define DF_RELAX_IMPL_H
+
+#include "solve/region.h"
+#include "solve/relax.h"
+
+struct mg_hier;
+
+struct relax_solver {
+    struct lattice *L;
+    size_t n3;
+    double *g, *gt, *d, *x0;         /* CG work vectors (3n) */
+    double *nr, *nz, *np, *nq, *ndx; /* Newton-Krylov work vectors (3n), lazily allocated */
+    struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
+    long last_inner;                 /* inner CG iterations of the last solve */
+};
+
+int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
+int relax_newton_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
+void newton_free(relax_solver *s);
+int relax_stop_energy(double E_new, double E_old, double tol);
+
+#endif
