@@ -35,9 +35,16 @@ void water_node_state(const water_model *w, int Z, water_node *out);
 
 double water_mass_norm(const water_model *w);     /* int theta_L/theta_S dz / L_z */
 double water_evap_rate(const water_model *w);     /* E [kg m^-2 s^-1] */
+double water_evap_ratio(const water_model *w);    /* E/E_p */
 double water_h_top(const water_model *w);
 double water_evaporated(const water_model *w);    /* cumulative loss [kg m^-2] */
 double water_column_mass(const water_model *w);   /* int u dz [kg m^-2] */
+double water_initial_mass(const water_model *w);  /* int u dz at t = 0 [kg m^-2] */
+/* The fine grid (N_z*refine + 1 nodes, spacing L_z/(N_z*refine)) and its theta_L. */
+int water_fine_nodes(const water_model *w);
+const double *water_fine_theta(const water_model *w);
+/* Integrator work so far (CVODE steps and right-hand-side evaluations). */
+void water_stats(const water_model *w, long *steps, long *rhs_evals);
 
 /* Recorder: writes DIR/water_mass.tsv (every call) and DIR/water_profiles.tsv
  * (at multiples of water.profile_every_h). Used by 'water' and by 'run', so
