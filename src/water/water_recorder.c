@@ -58,8 +58,9 @@ int water_recorder_step(water_recorder *r, const water_model *w, df_error *e)
         for (int Z = 0; Z <= r->N_z; Z++) {
             water_node s;
             water_node_state(w, Z, &s);
+            /* + 0.0 prints a zero flux as 0, not -0 */
             fprintf(r->prof, "%.10g\t%.10g\t%.12e\t%.12e\t%.15e\t%.12e\t%.12e\t%.12e\t%.12e\t%.12e\n", t, s.z_cm,
-                    s.theta_L, s.psi_m, s.h, s.J_L, s.J_V, s.D_L, s.k_L, s.k_V);
+                    s.theta_L, s.psi_m, s.h, s.J_L + 0.0, s.J_V + 0.0, s.D_L, s.k_L, s.k_V);
         }
     }
     if (ferror(r->mass) || ferror(r->prof))
