@@ -55,26 +55,51 @@ static int parse_sweep(const char *arg, cli_opts *o, df_error *e)
         return df_error_set(e, DF_EINPUT, "--sweep: value list too long");
     strcpy(buf, eq + 1);
     o->n_sweep = 0;
-    char *save = NULL;
-    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    /* split on ',' keeping empty fields (strtok would skip them), so "1,,2" and "1," are errors */
+    for (char *tok = buf;;) {
+        char *comma = strchr(tok, ',');
+        if (comma)
+            *comma = '\0';
+        if (!*tok)
+            return df_error_set(e, DF_EINPUT, "--sweep '%s': empty value in the list", arg);
         if (o->n_sweep >= CLI_MAX_SWEEP || strlen(tok) >= sizeof o->sweep_values[0])
             return df_error_set(e, DF_EINPUT, "--sweep: at most %d values of at most 63 characters", CLI_MAX_SWEEP);
+        for (int j = 0; j < o->n_sweep; j++)
+            if (!strcmp(o->sweep_values[j], tok))
+                return df_error_set(e, DF_EINPUT, "--sweep '%s': value '%s' given twice", arg, tok);
         strcpy(o->sweep_values[o->n_sweep++], tok);
+        if (!comma)
+            break;
+        tok = comma + 1;
     }
-    if (!o->n_sweep)
-        return df_error_set(e, DF_EINPUT, "--sweep '%s': no values", arg);
     /* every value must be a valid setting of the key */
     for (int i = 0; i < o->n_sweep; i++) {
         df_params probe = o->params;
         char assign[256];
+        df_error sub;
+        df_error_clear(&sub);
         snprintf(assign, sizeof assign, "%s=%s", o->sweep_key, o->sweep_values[i]);
-        int rc = params_set(&probe, assign, e);
+        int rc = params_set(&probe, assign, &sub);
+        if (!rc)
+            rc = params_validate(&probe, &sub);
         if (rc)
-            return rc;
-        if ((rc = params_validate(&probe, e)))
-            return rc;
+            return df_error_set(e, rc, "--sweep value %d: %s", i + 1, sub.msg);
     }
     return DF_OK;
+}
+
+/* The "section.key" part of an override "section.key=value", blanks trimmed. */
+static void cli_override_key(const char *assignment, char *buf, size_t n)
+{
+    const char *eq = strchr(assignment, '=');
+    size_t len = eq ? (size_t)(eq - assignment) : strlen(assignment);
+    while (len && (assignment[0] == ' ' || assignment[0] == '\t')) {
+        assignment++;
+        len--;
+    }
+    while (len && (assignment[len - 1] == ' ' || assignment[len - 1] == '\t'))
+        len--;
+    snprintf(buf, n, "%.*s", (int)len, assignment);
 }
 
 void cli_sweep_dirname(const cli_opts *o, int i, char *buf, size_t n)
@@ -106,15 +131,28 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
             i++;
         }
     }
-    /* pass 2: everything else, overrides in order */
+    /* pass 2: everything else, overrides in order; one key may be overridden once */
+    const char *overrides[256];
+    int n_overrides = 0;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         int rc = DF_OK;
         if (!strcmp(a, "-c") && (flags & CLI_CONFIG))
             i++;
-        else if (!strcmp(a, "-s") && (flags & CLI_CONFIG))
-            rc = params_set(&o->params, argv[++i], e);
-        else if (!strcmp(a, "-o") && (flags & CLI_OUT))
+        else if (!strcmp(a, "-s") && (flags & CLI_CONFIG)) {
+            const char *as = argv[++i];
+            char key[256], prev[256];
+            cli_override_key(as, key, sizeof key);
+            for (int j = 0; j < n_overrides; j++) {
+                cli_override_key(overrides[j], prev, sizeof prev);
+                if (!strcmp(key, prev))
+                    return df_error_set(e, DF_EINPUT, "-s %s: key %s given twice (also -s %s)", as, key, overrides[j]);
+            }
+            if (n_overrides >= (int)(sizeof overrides / sizeof overrides[0]))
+                return df_error_set(e, DF_EINPUT, "%s: at most 256 -s overrides", cmd);
+            overrides[n_overrides++] = as;
+            rc = params_set(&o->params, as, e);
+        } else if (!strcmp(a, "-o") && (flags & CLI_OUT))
             o->out_dir = argv[++i];
         else if (!strcmp(a, "--force") && (flags & CLI_OUT))
             o->force = 1;

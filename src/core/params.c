@@ -326,7 +326,7 @@ int params_load_file(df_params *p, const char *path, df_error *e)
         }
     }
     if (rc == DF_OK && ferror(f))
-        rc = df_error_set(e, DF_EINPUT, "config file '%s': read error", path);
+        rc = df_error_set(e, DF_EINPUT, "config file '%s': cannot read (%s)", path, strerror(errno));
     fclose(f);
     return rc;
 }
@@ -340,7 +340,18 @@ static int check_range(const key_desc *k, double v, df_error *e)
         ok &= (k->range & R_HI_OPEN) ? v < k->hi : v <= k->hi;
     if (ok)
         return DF_OK;
-    return df_error_set(e, DF_EINPUT, "%s.%s = %g is out of range: %s", k->section, k->key, v, k->help);
+    /* say what is allowed, from the same flags that were checked */
+    char allowed[96];
+    if ((k->range & R_NO_LO) && (k->range & R_NO_HI))
+        snprintf(allowed, sizeof allowed, "any finite number");
+    else if (k->range & R_NO_HI)
+        snprintf(allowed, sizeof allowed, "must be %s %g", (k->range & R_LO_OPEN) ? ">" : ">=", k->lo);
+    else if (k->range & R_NO_LO)
+        snprintf(allowed, sizeof allowed, "must be %s %g", (k->range & R_HI_OPEN) ? "<" : "<=", k->hi);
+    else
+        snprintf(allowed, sizeof allowed, "must be in %c%g, %g%c", (k->range & R_LO_OPEN) ? '(' : '[', k->lo, k->hi,
+                 (k->range & R_HI_OPEN) ? ')' : ']');
+    return df_error_set(e, DF_EINPUT, "%s.%s = %g is out of range: %s (%s)", k->section, k->key, v, allowed, k->help);
 }
 
 int params_validate(const df_params *p, df_error *e)
