@@ -18,7 +18,12 @@ hid_t h5_create(const char *path, df_error *e)
     }
     /* the 1.8 file format: readable by every h5py/HDF5 >= 1.8, superblock with checksums */
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
-    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    if (fcpl >= 0)
+        H5Pset_obj_track_times(fcpl, 0); /* root group without a time stamp */
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl >= 0 ? fcpl : H5P_DEFAULT, fapl);
+    if (fcpl >= 0)
+        H5Pclose(fcpl);
     H5Pclose(fapl);
     if (f < 0)
         df_error_set(e, DF_EIO, "cannot create HDF5 file '%s'", path);
@@ -50,7 +55,12 @@ int h5_close(hid_t f, const char *what, df_error *e)
 
 hid_t h5_group_create(hid_t loc, const char *name, df_error *e)
 {
-    hid_t g = H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    if (gcpl >= 0)
+        H5Pset_obj_track_times(gcpl, 0);
+    hid_t g = H5Gcreate2(loc, name, H5P_DEFAULT, gcpl >= 0 ? gcpl : H5P_DEFAULT, H5P_DEFAULT);
+    if (gcpl >= 0)
+        H5Pclose(gcpl);
     if (g < 0)
         df_error_set(e, DF_EIO, "HDF5: cannot create group '%s'", name);
     return g;
@@ -73,7 +83,13 @@ static int write_ds(hid_t loc, const char *name, hid_t file_type, hid_t mem_type
     hid_t sp = rank ? H5Screate_simple(rank, dims, NULL) : H5Screate(H5S_SCALAR);
     if (sp < 0)
         return df_error_set(e, DF_EIO, "HDF5: cannot create dataspace for '%s'", name);
-    hid_t ds = H5Dcreate2(loc, name, file_type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    /* no modification times in object headers: the same state gives the same bytes */
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (dcpl >= 0)
+        H5Pset_obj_track_times(dcpl, 0);
+    hid_t ds = H5Dcreate2(loc, name, file_type, sp, H5P_DEFAULT, dcpl >= 0 ? dcpl : H5P_DEFAULT, H5P_DEFAULT);
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
     herr_t st = ds >= 0 ? H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) : -1;
     if (ds >= 0)
         H5Dclose(ds);
@@ -213,7 +229,7 @@ int h5_read_str(hid_t loc, const char *name, char **out, df_error *e)
         rc = df_error_set(e, DF_EINPUT, "checkpoint: dataset '%s' is not a fixed-length string", name);
     } else {
         char *buf = calloc(len + 1, 1);
-        hid_t mt = str_type(len);
+        hid_t mt = H5Tcopy(t); /* read the bytes as stored (ASCII or UTF-8, any padding) */
         if (!buf || mt < 0)
             rc = df_error_set(e, DF_EMEM, "out of memory reading '%s'", name);
         else if (H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
@@ -289,7 +305,7 @@ int h5_attr_read_str(hid_t loc, const char *name, char *buf, size_t n, df_error 
         len >= n) {
         rc = df_error_set(e, DF_EINPUT, "checkpoint: attribute '%s' is not a short fixed-length string", name);
     } else {
-        hid_t mt = str_type(len);
+        hid_t mt = H5Tcopy(t); /* as stored: h5py writes ASCII, dryfrac UTF-8 */
         memset(buf, 0, n);
         if (mt < 0 || H5Aread(a, mt, buf) < 0)
             rc = df_error_set(e, DF_EINPUT, "checkpoint: cannot read attribute '%s'", name);
