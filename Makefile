@@ -29,6 +29,10 @@ $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
+# The spring kernels take sqrt of non-negative numbers only: without errno
+# handling gcc vectorises them (src/lattice, src/solve; bit-identical results).
+$(BUILD)/obj/src/lattice/%.o $(BUILD)/obj/src/solve/%.o: ALL_CFLAGS += -fno-math-errno
+
 $(BUILD)/libdryfrac.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^

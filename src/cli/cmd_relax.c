@@ -1,12 +1,173 @@
-/* cmd_relax.c — the 'relax' command (placeholder until implemented). */
+/* cmd_relax.c — `dryfrac relax [-c FILE] [-s KEY=VALUE]... --theta FILE -o DIR [--force]`:
+ * equilibrium of the spring network (Sec. II.A, II.C: eqnEne minimised, eq. 3
+ * forces, natural lengths eqna0-eqna2) from the undeformed lattice for theta_L
+ * given per layer. Writes DIR/relax.tsv, DIR/lattice.vtu, DIR/params.ini. */
+#include <errno.h>
+#include <math.h>
+#include <omp.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
+#include "io/outdir.h"
+#include "io/vtk.h"
+#include "lattice/lattice.h"
+#include "solve/relax.h"
+
+/* Read the 'Z theta_L' table: exactly one row per Z = 0..N_z, finite values in [0, theta_S]. */
+static int read_theta(const char *path, const df_params *p, double *theta, df_error *e)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return df_error_set(e, DF_EINPUT, "--theta: cannot open '%s': %s", path, strerror(errno));
+    const int nz = p->lattice.N_z;
+    char *seen = calloc((size_t)nz + 1, 1);
+    char line[512];
+    int rc = DF_OK, lineno = 0, rows = 0;
+    if (!seen) {
+        fclose(f);
+        return df_error_set(e, DF_EMEM, "out of memory");
+    }
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len && line[len - 1] != '\n' && !feof(f)) {
+            rc = df_error_set(e, DF_EINPUT, "--theta %s:%d: line too long", path, lineno);
+            break;
+        }
+        while (len && (line[len - 1] == '\n' || line[len - 1] == '\r'))
+            line[--len] = '\0';
+        if (lineno == 1) {
+            char a[64], b[64], extra[8];
+            if (sscanf(line, "%63s %63s %7s", a, b, extra) != 2 || strcmp(a, "Z") || strcmp(b, "theta_L")) {
+                rc = df_error_set(e, DF_EINPUT, "--theta %s:1: header must be 'Z<TAB>theta_L' (got '%s')", path, line);
+                break;
+            }
+            continue;
+        }
+        if (len == 0)
+            continue;
+        char *end;
+        errno = 0;
+        long Z = strtol(line, &end, 10);
+        if (end == line || (*end != '\t' && *end != ' ') || errno) {
+            rc = df_error_set(e, DF_EINPUT, "--theta %s:%d: expected an integer Z, got '%s'", path, lineno, line);
+            break;
+        }
+        char *q = end;
+        double th = strtod(q, &end);
+        while (*end == ' ' || *end == '\t')
+            end++;
+        if (end == q || *end != '\0' || !isfinite(th)) {
+            rc = df_error_set(e, DF_EINPUT, "--theta %s:%d: theta_L must be one finite number, got '%s'", path, lineno,
+                              q);
+            break;
+        }
+        if (Z < 0 || Z > nz) {
+            rc = df_error_set(e, DF_EINPUT, "--theta %s:%d: Z = %ld outside 0..N_z = %d", path, lineno, Z, nz);
+            break;
+        }
+        if (seen[Z]) {
+            rc = df_error_set(e, DF_EINPUT, "--theta %s:%d: Z = %ld given twice", path, lineno, Z);
+            break;
+        }
+        if (th < 0.0 || th > p->water.theta_S) {
+            rc = df_error_set(e, DF_EINPUT, "--theta %s:%d: theta_L = %g at Z = %ld outside [0, theta_S = %g]", path,
+                              lineno, th, Z, p->water.theta_S);
+            break;
+        }
+        seen[Z] = 1;
+        theta[Z] = th;
+        rows++;
+    }
+    if (!rc && ferror(f))
+        rc = df_error_set(e, DF_EINPUT, "--theta %s: read error", path);
+    if (!rc && lineno == 0)
+        rc = df_error_set(e, DF_EINPUT, "--theta %s: empty file (expected header 'Z<TAB>theta_L')", path);
+    if (!rc && rows != nz + 1) {
+        int miss = 0;
+        while (miss <= nz && seen[miss])
+            miss++;
+        rc = df_error_set(e, DF_EINPUT, "--theta %s: %d rows, need one per Z = 0..%d (Z = %d missing)", path, rows, nz,
+                          miss);
+    }
+    free(seen);
+    fclose(f);
+    return rc;
+}
 
 int cmd_relax(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "dryfrac: error: command 'relax' is not implemented yet\n");
-    return 1;
+    cli_opts o;
+    df_error e;
+    df_error_clear(&e);
+    int rc = cli_parse(argc, argv, "relax", CLI_CONFIG | CLI_OUT | CLI_THETA, &o, &e);
+    if (rc == 1)
+        return 0;
+    if (rc)
+        return cli_report(&e);
+    const df_params *p = &o.params;
+    if (p->run.threads > 0)
+        omp_set_num_threads(p->run.threads);
+    double *theta = malloc(sizeof(double) * (p->lattice.N_z + 1));
+    if (!theta)
+        return cli_report(&(df_error){DF_EMEM, "out of memory"});
+    if ((rc = read_theta(o.theta_file, p, theta, &e))) {
+        free(theta);
+        return cli_report(&e);
+    }
+    lattice *L = NULL;
+    relax_solver *s = NULL;
+    relax_stats st;
+    int created = 0;
+    if ((rc = lattice_create(p, &L, &e)) || (rc = relax_create(L, &s, &e)))
+        goto out;
+    lattice_set_theta(L, theta, p->water.theta_S, p->elastic.kappa);
+    relax_options opt;
+    relax_options_from_params(p, &opt);
+    opt.method = p->elastic.relax == RELAX_EXACT ? RELAX_METHOD_CG : RELAX_METHOD_FAST;
+    if ((rc = relax_solve(s, &opt, &st, &e)))
+        goto out;
+    /* spring statistics (tension: k(|r| - a) > 0) */
+    size_t over = 0;
+    double max_t = 0.0, max_c = 0.0;
+    for (size_t sid = 0; sid < lattice_n_slots(L); sid++) {
+        if (!lattice_slot_valid(L, sid) || lattice_is_broken(L, sid))
+            continue;
+        double f = lattice_spring_force(L, sid);
+        over += f > p->elastic.F_c;
+        if (f > max_t)
+            max_t = f;
+        if (-f > max_c)
+            max_c = -f;
+    }
+    if ((rc = outdir_prepare(o.out_dir, o.force, &e)))
+        goto out;
+    created = 1;
+    FILE *f = outdir_open(o.out_dir, "relax.tsv", "w", &e);
+    if (!f) {
+        rc = e.code;
+        goto out;
+    }
+    fprintf(f, "energy\tmax_residual\titerations\tgradient_evals\tseconds\tsprings_over_Fc_tension\tmax_tension\t"
+               "max_compression\n");
+    fprintf(f, "%.15g\t%.6g\t%ld\t%ld\t%.6f\t%zu\t%.9g\t%.9g\n", st.energy, st.max_residual, st.iterations,
+            st.gradient_evals, st.seconds, over, max_t, max_c);
+    if ((rc = outdir_close(f, "relax.tsv", &e)))
+        goto out;
+    char path[4096];
+    if ((rc = outdir_path(path, sizeof path, o.out_dir, "lattice.vtu", &e)) ||
+        (rc = vtk_write_lattice(path, L, NULL, 0.0, &e)) || (rc = outdir_write_params(o.out_dir, p, &e)))
+        goto out;
+    printf("relax: %s: E = %.10g, max|F| = %.3g, %ld iterations, %ld gradient evals, %.3f s, %zu springs over F_c\n",
+           o.out_dir, st.energy, st.max_residual, st.iterations, st.gradient_evals, st.seconds, over);
+out:
+    if (rc && created)
+        outdir_remove(o.out_dir);
+    relax_free(s);
+    lattice_free(L);
+    free(theta);
+    return rc ? cli_report(&e) : 0;
 }

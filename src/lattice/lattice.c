@@ -26,6 +26,7 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
     L->n = (size_t)sx * sy * sz;
     L->theta_S = p->water.theta_S;
     L->kappa = p->elastic.kappa;
+    L->exact_hessian = 1;
     L->rest = malloc(sizeof(double) * LAT_NDIR * sz);
     L->theta = malloc(sizeof(double) * sz);
     L->x = malloc(sizeof(double) * 3 * L->n);
@@ -131,6 +132,7 @@ void lattice_set_theta(lattice *L, const double *theta_layer, double theta_S, do
 }
 
 const double *lattice_theta(const lattice *L) { return L->theta; }
+void lattice_set_exact_hessian(lattice *L, int exact) { L->exact_hessian = exact != 0; }
 
 double lattice_rest_length(const lattice *L, size_t sid)
 {
@@ -260,14 +262,19 @@ int lat_clip_box(const lattice *L, const int lo[3], const int hi[3], int clo[3],
 
 /* ---- the matrix-free kernel ------------------------------------------------ */
 
-/* One row of springs of direction d: nodes base+X0 .. base+X0+m-1. */
+/* One row of springs of direction d: nodes base+X0 .. base+X0+m-1.
+ * sqrt never sees a negative argument, so errno handling is off (lets gcc vectorise). */
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-math-errno")))
+#endif
 static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
-                         const double *v, double *y, double *fx, double *fy, double *fz)
+                         const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
 {
     const long off = L->off[d];
     const double kd = L->k[d];
     const uint8_t *br = L->broken + (size_t)d * L->n + i0;
     const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
+    const double gn = L->exact_hessian ? 0.0 : 1.0;
     double e = 0.0;
     if (op == LAT_OP_GRAD) {
         for (int t = 0; t < m; t++) {
@@ -275,12 +282,14 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
             double l = sqrt(dx * dx + dy * dy + dz * dz);
             double kk = kd * (double)(1 - br[t]);
             double dl = l - a;
-            e += 0.5 * kk * dl * dl;
+            ee[t] = 0.5 * kk * dl * dl;
             double c = kk * dl / (l + (double)(l == 0.0)); /* |r| = 0: direction undefined, force 0 */
             fx[t] = c * dx;
             fy[t] = c * dy;
             fz[t] = c * dz;
         }
+        for (int t = 0; t < m; t++) /* fixed-order sum, kept out of the vector loop */
+            e += ee[t];
     } else if (op == LAT_OP_HESS) {
         const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
         for (int t = 0; t < m; t++) {
@@ -289,14 +298,14 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
             double l = sqrt(dx * dx + dy * dy + dz * dz);
             double kk = kd * (double)(1 - br[t]);
             double il = 1.0 / (l + (double)(l == 0.0));
-            double s = 1.0 - a * il;
-            s = s > 0.0 ? s : 0.0; /* compressed: drop the negative transverse term (SPD) */
-            s = l == 0.0 ? 0.0 : s;
-            double nx = dx * il, ny = dy * il, nz = dz * il;
-            double nu = (1.0 - s) * (nx * ux + ny * uy + nz * uz);
-            fx[t] = kk * (s * ux + nu * nx);
-            fy[t] = kk * (s * uy + nu * ny);
-            fz[t] = kk * (s * uz + nu * nz);
+            /* k[(1 - a/l)(I - nn^T) + nn^T] u = c1 u + c2 (r.u) r, c1 = k(1 - a/l), c2 = (k - c1)/l^2;
+             * Gauss-Newton: c1 = max(c1, 0) (compressed springs lose the negative transverse term) */
+            double c1 = kk * (1.0 - a * il);
+            c1 += gn * (0.5 * (c1 + fabs(c1)) - c1);
+            double c2 = (kk - c1) * il * il * (dx * ux + dy * uy + dz * uz);
+            fx[t] = c1 * ux + c2 * dx;
+            fy[t] = c1 * uy + c2 * dy;
+            fz[t] = c1 * uz + c2 * dz;
         }
     } else {
         const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
@@ -329,7 +338,7 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
 static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v, double *y,
                            const int lo[3], const int hi[3])
 {
-    double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
+    double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW], ee[LAT_MAXROW];
     double e = 0.0;
     for (int d = 0; d < LAT_NDIR; d++) {
         const int *o = LAT_DIR[d];
@@ -347,7 +356,7 @@ static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, 
             continue;
         double a = L->rest[d * L->sz + Z];
         for (int Y = r0[1]; Y <= r1[1]; Y++)
-            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, y, fx, fy, fz);
+            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, y, fx, fy, fz, ee);
     }
     return e;
 }
@@ -481,4 +490,52 @@ int lattice_set_broken_flags(lattice *L, const uint8_t *flags, size_t n)
     L->n_broken = nb;
     L->broken_version++;
     return DF_OK;
+}
+
+/* y = K0 u, the reference stiffness sum_springs k n0 n0^T (eq. 3 linearised at the
+ * undeformed lattice), gather form: each node sums its own 18 incident springs,
+ * so planes run in parallel without colouring (deterministic). */
+void lat_k0_apply(const lattice *L, const double *u, double *y)
+{
+    const int sx = L->sx, sy = L->sy, sz = L->sz;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < sz; Z++)
+        for (int Y = 0; Y < sy; Y++) {
+            const size_t base = lattice_node(L, 0, Y, Z);
+            double *yr = y + 3 * base;
+            const double *ur = u + 3 * base;
+            memset(yr, 0, sizeof(double) * 3 * sx);
+            for (int d = 0; d < LAT_NDIR; d++) {
+                const int *o = LAT_DIR[d];
+                const double kd = L->k[d], inv2 = 1.0 / (L->a0[d] * L->a0[d]);
+                const long off = L->off[d];
+                const uint8_t *br = L->broken + (size_t)d * L->n + base;
+                /* spring (X,Y,Z) -> (X+dX, Y+dY, Z+dZ) starts here */
+                if (Y + o[1] >= 0 && Y + o[1] < sy && Z + o[2] >= 0 && Z + o[2] < sz) {
+                    const double *uj = ur + 3 * off;
+                    const int xe = sx - o[0];
+                    for (int X = 0; X < xe; X++) {
+                        double kk = kd * inv2 * (double)(1 - br[X]);
+                        double nu = kk * (o[0] * (uj[3 * X] - ur[3 * X]) + o[1] * (uj[3 * X + 1] - ur[3 * X + 1]) +
+                                          o[2] * (uj[3 * X + 2] - ur[3 * X + 2]));
+                        yr[3 * X] -= nu * o[0];
+                        yr[3 * X + 1] -= nu * o[1];
+                        yr[3 * X + 2] -= nu * o[2];
+                    }
+                }
+                /* spring (X-dX, Y-dY, Z-dZ) -> (X,Y,Z) ends here */
+                if (Y - o[1] >= 0 && Y - o[1] < sy && Z - o[2] >= 0 && Z - o[2] < sz) {
+                    const double *uh = ur - 3 * off;
+                    const uint8_t *bh = br - off;
+                    for (int X = o[0]; X < sx; X++) {
+                        double kk = kd * inv2 * (double)(1 - bh[X]);
+                        double nu = kk * (o[0] * (ur[3 * X] - uh[3 * X]) + o[1] * (ur[3 * X + 1] - uh[3 * X + 1]) +
+                                          o[2] * (ur[3 * X + 2] - uh[3 * X + 2]));
+                        yr[3 * X] += nu * o[0];
+                        yr[3 * X + 1] += nu * o[1];
+                        yr[3 * X + 2] += nu * o[2];
+                    }
+                }
+            }
+        }
 }

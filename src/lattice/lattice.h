@@ -91,9 +91,12 @@ double lattice_spring_length(const lattice *lat, size_t sid);
  * 3*n_nodes array; entries on the box grown by one node are overwritten (only
  * the box entries are meaningful). Cost ~ box volume. */
 double lattice_energy_grad_box(const lattice *lat, const double *x, double *g, const int lo[3], const int hi[3]);
-/* Gauss-Newton spring Hessian times v at positions x: per spring
- * k[(1 - a/l)_+ (I - n n^T) + n n^T] (y, v: 3*n_nodes). */
+/* Spring Hessian times v at positions x: per spring k[(1 - a/l)(I - n n^T) + n n^T]
+ * (y, v: 3*n_nodes). Exact second derivative of eqnEne by default; with
+ * lattice_set_exact_hessian(lat, 0) the Gauss-Newton form (1 - a/l) -> max(0, 1 - a/l)
+ * (positive semi-definite). */
 void lattice_hess_vec(const lattice *lat, const double *x, const double *v, double *y);
+void lattice_set_exact_hessian(lattice *lat, int exact);
 /* max |F_alpha| over the nodes of a box (allocates a scratch gradient). */
 double lattice_max_residual_box(const lattice *lat, const int lo[3], const int hi[3]);
 /* Signed force of every slot (9*n_nodes values; 0 for invalid or broken). */

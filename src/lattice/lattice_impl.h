@@ -23,6 +23,7 @@ struct lattice {
     double *x;               /* positions, interleaved xyz */
     uint8_t *broken;         /* per slot */
     uint64_t broken_version; /* incremented by every break (for caches) */
+    int exact_hessian;       /* 1: keep negative (1-a/l) of compressed springs in lattice_hess_vec */
 };
 
 /* Start-node ranges of direction d whose far end is inside the lattice. */
@@ -48,6 +49,9 @@ typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2 } lat_op;
  * thread count. */
 double lat_kernel(const struct lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
                   const int hi[3]);
+
+/* y = K0 u (reference stiffness), gather form, full lattice. */
+void lat_k0_apply(const struct lattice *L, const double *u, double *y);
 
 /* Clip a box to the lattice; returns 0 if empty. */
 int lat_clip_box(const struct lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3]);

@@ -53,4 +53,7 @@ void relax_notify_break(relax_solver *s, size_t sid);
 /* Options from df_params: method FAST, elastic.stop/tol_force/tol_energy/max_iter. */
 void relax_options_from_params(const df_params *p, relax_options *opt);
 
+/* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
+long relax_last_inner_iterations(const relax_solver *s);
+
 #endif

@@ -1,0 +1,793 @@
+/* mg.c — geometric multigrid preconditioner for the spring lattice: the
+ * reference stiffness K0 = sum_springs k n0 n0^T (eq. 3 linearised at the
+ * undeformed lattice, broken springs removed), Galerkin coarse operators
+ * A_{l+1} = P^T A_l P (trilinear P, 27-point 3x3-block stencils, each row
+ * gathered independently so incremental row rebuilds equal a full build bit
+ * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid. */
+#include "solve/mg.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MG_MAXLEV 12
+#define NB 27
+#define BS 9
+#define CENTRE 13
+
+typedef struct mg_level {
+    int s[3];
+    size_t n;
+    int cz[3];    /* axis coarsened between this level and the next */
+    float *A;     /* levels >= 1: NB blocks of BS per node (single precision: preconditioner only) */
+    double *Dinv; /* BS per node */
+    double *r, *z, *t;
+    uint8_t *mark;
+    size_t *list;
+    size_t nlist;
+} mg_level;
+
+struct mg_hier {
+    int nlev;
+    mg_level lv[MG_MAXLEV];
+    int nc;
+    double *C, *cb; /* coarsest Cholesky factor (nc x nc), rhs buffer */
+    double *Q;      /* 6 orthonormal rigid-body modes of the coarsest grid (6 x nc) */
+    int nq;
+    uint8_t *bflags;
+    size_t nslots;
+    uint64_t version;
+    int built;
+    double kscale;
+    double Kd[LAT_NDIR][BS]; /* k n0 n0^T per direction */
+    int kd_n[LAT_NDIR], kd_e[LAT_NDIR][4]; /* its nonzero entries */
+    double kd_v[LAT_NDIR][4];
+    long rows_rebuilt;
+    int nu;
+    double shift_rel, l1, omega;
+    int project;
+};
+
+static inline size_t lvnode(const mg_level *v, int X, int Y, int Z) { return (size_t)X + (size_t)v->s[0] * (Y + (size_t)v->s[1] * Z); }
+static inline void lvxyz(const mg_level *v, size_t i, int p[3])
+{
+    p[0] = (int)(i % v->s[0]);
+    p[1] = (int)((i / v->s[0]) % v->s[1]);
+    p[2] = (int)(i / ((size_t)v->s[0] * v->s[1]));
+}
+
+/* 1-D trilinear weight of fine index f for coarse index I */
+static inline double w1(int f, int I, int cz)
+{
+    if (!cz)
+        return f == I ? 1.0 : 0.0;
+    int d = f - 2 * I;
+    return d == 0 ? 1.0 : (d == 1 || d == -1) ? 0.5 : 0.0;
+}
+/* coarse indices supporting fine index f */
+static inline int supp1(int f, int cz, int out[2])
+{
+    if (!cz) {
+        out[0] = f;
+        return 1;
+    }
+    if (f % 2 == 0) {
+        out[0] = f / 2;
+        return 1;
+    }
+    out[0] = (f - 1) / 2;
+    out[1] = (f + 1) / 2;
+    return 2;
+}
+
+static int offset_index(int ox, int oy, int oz) { return (ox + 1) + 3 * (oy + 1) + 9 * (oz + 1); }
+
+/* Row of the fine reference stiffness K0 at node (X,Y,Z): blocks per offset. */
+static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[3], double B[NB][BS])
+{
+    memset(B, 0, sizeof(double) * NB * BS);
+    uint32_t mask = 1u << CENTRE;
+    const int s[3] = {L->sx, L->sy, L->sz};
+    size_t i = (size_t)p[0] + (size_t)L->sx * (p[1] + (size_t)L->sy * p[2]);
+    for (int d = 0; d < LAT_NDIR; d++)
+        for (int sg = 1; sg >= -1; sg -= 2) {
+            const int *o = LAT_DIR[d];
+            int q[3] = {p[0] + sg * o[0], p[1] + sg * o[1], p[2] + sg * o[2]};
+            if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
+                continue;
+            size_t j = (size_t)q[0] + (size_t)L->sx * (q[1] + (size_t)L->sy * q[2]);
+            size_t slot = (size_t)d * L->n + (sg > 0 ? i : j);
+            if (L->broken[slot])
+                continue;
+            int oi = offset_index(sg * o[0], sg * o[1], sg * o[2]);
+            for (int e = 0; e < BS; e++) {
+                B[oi][e] -= h->Kd[d][e];
+                B[CENTRE][e] += h->Kd[d][e];
+            }
+            mask |= 1u << oi;
+        }
+    return mask;
+}
+
+static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double kscale, double *Dinv)
+{
+    double D[BS];
+    memcpy(D, row + CENTRE * BS, sizeof D);
+    for (int r = 0; r < 3; r++) {
+        double sum = 0.0;
+        for (int o = 0; o < NB; o++)
+            if (o != CENTRE)
+                for (int c = 0; c < 3; c++)
+                    sum += fabs(row[o * BS + 3 * r + c]);
+        D[4 * r] += h->l1 * sum + 1e-10 * kscale; /* l1-Jacobi; tiny shift for floppy nodes */
+    }
+    double c00 = D[4] * D[8] - D[5] * D[7], c01 = D[5] * D[6] - D[3] * D[8], c02 = D[3] * D[7] - D[4] * D[6];
+    double det = D[0] * c00 + D[1] * c01 + D[2] * c02;
+    if (!(fabs(det) > 1e-300)) {
+        memset(Dinv, 0, sizeof(double) * BS);
+        for (int r = 0; r < 3; r++)
+            Dinv[4 * r] = D[4 * r] > 0 ? 1.0 / D[4 * r] : 0.0;
+        return;
+    }
+    double id = h->omega / det;
+    Dinv[0] = c00 * id;
+    Dinv[1] = (D[2] * D[7] - D[1] * D[8]) * id;
+    Dinv[2] = (D[1] * D[5] - D[2] * D[4]) * id;
+    Dinv[3] = c01 * id;
+    Dinv[4] = (D[0] * D[8] - D[2] * D[6]) * id;
+    Dinv[5] = (D[2] * D[3] - D[0] * D[5]) * id;
+    Dinv[6] = c02 * id;
+    Dinv[7] = (D[1] * D[6] - D[0] * D[7]) * id;
+    Dinv[8] = (D[0] * D[4] - D[1] * D[3]) * id;
+}
+
+static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
+{
+    double B[NB][BS];
+    int p[3];
+    lvxyz(&h->lv[0], i, p);
+    fine_row(h, L, p, B);
+    make_dinv(h, &B[0][0], h->kscale, h->lv[0].Dinv + BS * i);
+}
+
+/* Row I of level 1 straight from the fine springs: A1[I][J] = sum over fine
+ * nodes i near I and their unbroken springs (i, j): w_iI (w_iJ - w_jJ) k n0 n0^T. */
+static void build_row1(mg_hier *h, const struct lattice *L, size_t I, double *Ac)
+{
+    mg_level *F = &h->lv[0], *C = &h->lv[1];
+    int P[3];
+    lvxyz(C, I, P);
+    memset(Ac, 0, sizeof(double) * NB * BS);
+    int lo[3], hi[3];
+    for (int c = 0; c < 3; c++) {
+        lo[c] = F->cz[c] ? 2 * P[c] - 1 : P[c];
+        hi[c] = F->cz[c] ? 2 * P[c] + 1 : P[c];
+        if (lo[c] < 0)
+            lo[c] = 0;
+        if (hi[c] > F->s[c] - 1)
+            hi[c] = F->s[c] - 1;
+    }
+    for (int fz = lo[2]; fz <= hi[2]; fz++)
+        for (int fy = lo[1]; fy <= hi[1]; fy++)
+            for (int fx = lo[0]; fx <= hi[0]; fx++) {
+                const int p[3] = {fx, fy, fz};
+                double wi = w1(fx, P[0], F->cz[0]) * w1(fy, P[1], F->cz[1]) * w1(fz, P[2], F->cz[2]);
+                if (wi == 0.0)
+                    continue;
+                size_t i = lvnode(F, fx, fy, fz);
+                for (int d = 0; d < LAT_NDIR; d++)
+                    for (int sg = 1; sg >= -1; sg -= 2) {
+                        const int *o = LAT_DIR[d];
+                        int q[3] = {fx + sg * o[0], fy + sg * o[1], fz + sg * o[2]};
+                        if (q[0] < 0 || q[0] >= F->s[0] || q[1] < 0 || q[1] >= F->s[1] || q[2] < 0 || q[2] >= F->s[2])
+                            continue;
+                        size_t j = lvnode(F, q[0], q[1], q[2]);
+                        if (L->broken[(size_t)d * L->n + (sg > 0 ? i : j)])
+                            continue;
+                        int jl[3], jh[3];
+                        for (int c = 0; c < 3; c++) {
+                            int a[2], b[2];
+                            int na = supp1(p[c], F->cz[c], a), nb = supp1(q[c], F->cz[c], b);
+                            jl[c] = a[0] < b[0] ? a[0] : b[0];
+                            jh[c] = a[na - 1] > b[nb - 1] ? a[na - 1] : b[nb - 1];
+                        }
+                        for (int Jz = jl[2]; Jz <= jh[2]; Jz++)
+                            for (int Jy = jl[1]; Jy <= jh[1]; Jy++)
+                                for (int Jx = jl[0]; Jx <= jh[0]; Jx++) {
+                                    double wiJ = w1(fx, Jx, F->cz[0]) * w1(fy, Jy, F->cz[1]) * w1(fz, Jz, F->cz[2]);
+                                    double wjJ =
+                                        w1(q[0], Jx, F->cz[0]) * w1(q[1], Jy, F->cz[1]) * w1(q[2], Jz, F->cz[2]);
+                                    double cw = wi * (wiJ - wjJ);
+                                    if (cw == 0.0)
+                                        continue;
+                                    double *Ao = Ac + offset_index(Jx - P[0], Jy - P[1], Jz - P[2]) * BS;
+                                    for (int k = 0; k < h->kd_n[d]; k++)
+                                        Ao[h->kd_e[d][k]] += cw * h->kd_v[d][k];
+                                }
+                    }
+            }
+}
+
+/* Row I of level l >= 1 from level l-1 (gather; fixed order). */
+static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, double *Ac)
+{
+    if (l == 1) {
+        build_row1(h, L, I, Ac);
+        return;
+    }
+    mg_level *F = &h->lv[l - 1], *C = &h->lv[l];
+    int P[3];
+    lvxyz(C, I, P);
+    memset(Ac, 0, sizeof(double) * NB * BS);
+    int lo[3], hi[3];
+    for (int c = 0; c < 3; c++) {
+        if (F->cz[c]) {
+            lo[c] = 2 * P[c] - 1;
+            hi[c] = 2 * P[c] + 1;
+        } else
+            lo[c] = hi[c] = P[c];
+        if (lo[c] < 0)
+            lo[c] = 0;
+        if (hi[c] > F->s[c] - 1)
+            hi[c] = F->s[c] - 1;
+    }
+    double Bloc[NB][BS];
+    for (int fz = lo[2]; fz <= hi[2]; fz++)
+        for (int fy = lo[1]; fy <= hi[1]; fy++)
+            for (int fx = lo[0]; fx <= hi[0]; fx++) {
+                double wi = w1(fx, P[0], F->cz[0]) * w1(fy, P[1], F->cz[1]) * w1(fz, P[2], F->cz[2]);
+                if (wi == 0.0)
+                    continue;
+                const double *B = &Bloc[0][0];
+                uint32_t mask = 0x7ffffff;
+                int fp[3] = {fx, fy, fz};
+                if (l == 1)
+                    mask = fine_row(h, L, fp, Bloc);
+                else {
+                    const float *Bf = F->A + lvnode(F, fx, fy, fz) * NB * BS;
+                    for (int q = 0; q < NB * BS; q++)
+                        (&Bloc[0][0])[q] = Bf[q];
+                }
+                for (int o = 0; o < NB; o++) {
+                    if (!((mask >> o) & 1u))
+                        continue;
+                    int j[3] = {fx + o % 3 - 1, fy + (o / 3) % 3 - 1, fz + o / 9 - 1};
+                    if (j[0] < 0 || j[0] >= F->s[0] || j[1] < 0 || j[1] >= F->s[1] || j[2] < 0 || j[2] >= F->s[2])
+                        continue;
+                    const double *Bo = B + o * BS;
+                    int sx_[2], sy_[2], sz_[2];
+                    int nx = supp1(j[0], F->cz[0], sx_), ny = supp1(j[1], F->cz[1], sy_), nz = supp1(j[2], F->cz[2], sz_);
+                    for (int a = 0; a < nz; a++)
+                        for (int b = 0; b < ny; b++)
+                            for (int cc = 0; cc < nx; cc++) {
+                                double w = wi * w1(j[0], sx_[cc], F->cz[0]) * w1(j[1], sy_[b], F->cz[1]) *
+                                           w1(j[2], sz_[a], F->cz[2]);
+                                int oc = offset_index(sx_[cc] - P[0], sy_[b] - P[1], sz_[a] - P[2]);
+                                double *Ao = Ac + oc * BS;
+                                for (int e = 0; e < BS; e++)
+                                    Ao[e] += w * Bo[e];
+                            }
+                }
+            }
+}
+
+/* Row I of level l: gather in double, store in single precision, and its
+ * smoother block from the stored (rounded) values. */
+static void build_row(mg_hier *h, const struct lattice *L, int l, size_t I)
+{
+    double Ad[NB * BS];
+    build_row_d(h, L, l, I, Ad);
+    float *Af = h->lv[l].A + I * NB * BS;
+    for (int q = 0; q < NB * BS; q++) {
+        Af[q] = (float)Ad[q];
+        Ad[q] = Af[q];
+    }
+    make_dinv(h, Ad, h->kscale, h->lv[l].Dinv + BS * I);
+}
+
+static int factor_coarsest(mg_hier *h)
+{
+    mg_level *v = &h->lv[h->nlev - 1];
+    int nc = h->nc;
+    double *C = h->C;
+    double dmax = 0.0;
+    for (int attempt = 0; attempt < 8; attempt++) {
+        memset(C, 0, sizeof(double) * nc * nc);
+        for (size_t I = 0; I < v->n; I++) {
+            double row[NB * BS];
+            for (int q = 0; q < NB * BS; q++)
+                row[q] = v->A[I * NB * BS + q];
+            int P[3];
+            lvxyz(v, I, P);
+            for (int o = 0; o < NB; o++) {
+                int J[3] = {P[0] + o % 3 - 1, P[1] + (o / 3) % 3 - 1, P[2] + o / 9 - 1};
+                if (J[0] < 0 || J[0] >= v->s[0] || J[1] < 0 || J[1] >= v->s[1] || J[2] < 0 || J[2] >= v->s[2])
+                    continue;
+                size_t Jn = lvnode(v, J[0], J[1], J[2]);
+                for (int r = 0; r < 3; r++)
+                    for (int c = 0; c < 3; c++)
+                        C[(3 * I + r) * nc + 3 * Jn + c] += row[o * BS + 3 * r + c];
+            }
+        }
+        /* symmetrise (row gathers agree only to round-off) */
+        for (int r = 0; r < nc; r++)
+            for (int c = r + 1; c < nc; c++) {
+                double m = 0.5 * (C[r * nc + c] + C[c * nc + r]);
+                C[r * nc + c] = C[c * nc + r] = m;
+            }
+        if (attempt == 0)
+            for (int r = 0; r < nc; r++)
+                dmax = fmax(dmax, C[r * nc + r]);
+        double shift = (dmax > 0 ? dmax : h->kscale) * h->shift_rel * pow(100.0, attempt);
+        for (int r = 0; r < nc; r++)
+            C[r * nc + r] += shift;
+        int ok = 1;
+        for (int j = 0; j < nc && ok; j++) {
+            double d = C[j * nc + j];
+            for (int k = 0; k < j; k++)
+                d -= C[j * nc + k] * C[j * nc + k];
+            if (!(d > 0.0)) {
+                ok = 0;
+                break;
+            }
+            d = sqrt(d);
+            C[j * nc + j] = d;
+            for (int i = j + 1; i < nc; i++) {
+                double sum = C[i * nc + j];
+                for (int k = 0; k < j; k++)
+                    sum -= C[i * nc + k] * C[j * nc + k];
+                C[i * nc + j] = sum / d;
+            }
+        }
+        if (ok)
+            return DF_OK;
+    }
+    return DF_ENUM;
+}
+
+static void project_rigid(const mg_hier *h, double *v)
+{
+    for (int k = 0; k < h->nq; k++) {
+        const double *q = h->Q + k * h->nc;
+        double d = 0;
+        for (int i = 0; i < h->nc; i++)
+            d += q[i] * v[i];
+        for (int i = 0; i < h->nc; i++)
+            v[i] -= d * q[i];
+    }
+}
+
+/* z = pseudo-inverse of the coarsest operator applied to r: rigid-body modes
+ * (its null space) are projected out of r and z. */
+static void solve_coarsest(mg_hier *h, const double *r_in, double *z)
+{
+    int nc = h->nc;
+    const double *C = h->C;
+    double *y = h->cb;
+    memcpy(z, r_in, sizeof(double) * nc);
+    if (h->project)
+        project_rigid(h, z);
+    const double *r = z;
+    for (int i = 0; i < nc; i++) {
+        double s = r[i];
+        for (int k = 0; k < i; k++)
+            s -= C[i * nc + k] * y[k];
+        y[i] = s / C[i * nc + i];
+    }
+    for (int i = nc - 1; i >= 0; i--) {
+        double s = y[i];
+        for (int k = i + 1; k < nc; k++)
+            s -= C[k * nc + i] * z[k];
+        z[i] = s / C[i * nc + i];
+    }
+    if (h->project)
+        project_rigid(h, z);
+}
+
+int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
+{
+    *out = NULL;
+    mg_hier *h = calloc(1, sizeof *h);
+    if (!h)
+        return df_error_set(e, DF_EMEM, "multigrid: out of memory");
+    /* measured on the issue-3 benchmark (docs/mechanics.md): one pre- and one
+     * post-smoothing sweep of block Jacobi with omega = 0.7 beat l1-Jacobi and
+     * two sweeps; projecting the rigid modes on the coarsest grid halves the
+     * iteration count compared with a shift alone. */
+    h->nu = 1;
+    h->shift_rel = 1e-8;
+    h->l1 = 0.0;
+    h->omega = 0.7;
+    h->project = 1;
+    h->kscale = L->k[0] + L->k[3];
+    for (int d = 0; d < LAT_NDIR; d++) {
+        const int *o = LAT_DIR[d];
+        double n2 = (double)(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                h->Kd[d][3 * r + c] = L->k[d] * o[r] * o[c] / n2;
+        h->kd_n[d] = 0;
+        for (int q = 0; q < BS; q++)
+            if (h->Kd[d][q] != 0.0 && h->kd_n[d] < 4) {
+                h->kd_e[d][h->kd_n[d]] = q;
+                h->kd_v[d][h->kd_n[d]++] = h->Kd[d][q];
+            }
+    }
+    int s[3] = {L->sx, L->sy, L->sz};
+    int nl = 0;
+    for (;;) {
+        mg_level *v = &h->lv[nl];
+        memcpy(v->s, s, sizeof s);
+        v->n = (size_t)s[0] * s[1] * s[2];
+        int any = 0;
+        for (int c = 0; c < 3; c++) {
+            v->cz[c] = s[c] > 3;
+            any |= v->cz[c];
+        }
+        nl++;
+        if (!any || nl == MG_MAXLEV)
+            break;
+        for (int c = 0; c < 3; c++)
+            if (v->cz[c])
+                s[c] = s[c] / 2 + 1;
+    }
+    h->nlev = nl;
+    if (nl < 2) { /* no axis has more than 3 nodes: coarsest = assembled fine operator (P = I) */
+        h->lv[1].s[0] = h->lv[0].s[0];
+        h->lv[1].s[1] = h->lv[0].s[1];
+        h->lv[1].s[2] = h->lv[0].s[2];
+        h->lv[1].n = h->lv[0].n;
+        h->nlev = nl = 2;
+    }
+    h->lv[nl - 1].cz[0] = h->lv[nl - 1].cz[1] = h->lv[nl - 1].cz[2] = 0;
+    int fail = 0;
+    for (int l = 0; l < nl; l++) {
+        mg_level *v = &h->lv[l];
+        v->Dinv = malloc(sizeof(double) * BS * v->n);
+        v->mark = calloc(v->n, 1);
+        v->list = malloc(sizeof(size_t) * v->n);
+        if (l > 0) {
+            v->A = calloc(v->n * NB * BS, sizeof(float));
+            v->r = malloc(sizeof(double) * 3 * v->n);
+            v->z = malloc(sizeof(double) * 3 * v->n);
+        }
+        v->t = malloc(sizeof(double) * 3 * v->n);
+        fail |= !v->Dinv || !v->mark || !v->list || !v->t || (l > 0 && (!v->A || !v->r || !v->z));
+    }
+    h->nc = (int)(3 * h->lv[nl - 1].n);
+    h->C = malloc(sizeof(double) * h->nc * h->nc);
+    h->cb = malloc(sizeof(double) * h->nc);
+    h->Q = malloc(sizeof(double) * 6 * h->nc);
+    if (h->Q) { /* translations and infinitesimal rotations at the coarse nodes' lattice positions */
+        mg_level *v = &h->lv[nl - 1];
+        double scale[3] = {1, 1, 1};
+        for (int l = 0; l + 1 < nl; l++)
+            for (int c = 0; c < 3; c++)
+                if (h->lv[l].cz[c])
+                    scale[c] *= 2;
+        for (size_t I = 0; I < v->n; I++) {
+            int P[3];
+            lvxyz(v, I, P);
+            double px = P[0] * scale[0], py = P[1] * scale[1], pz = P[2] * scale[2];
+            double m[6][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -pz, py}, {pz, 0, -px}, {-py, px, 0}};
+            for (int k = 0; k < 6; k++)
+                for (int c = 0; c < 3; c++)
+                    h->Q[k * h->nc + 3 * I + c] = m[k][c];
+        }
+        h->nq = 0; /* modified Gram-Schmidt, twice */
+        for (int k = 0; k < 6; k++) {
+            double *qk = h->Q + h->nq * h->nc;
+            if (h->nq != k)
+                memcpy(qk, h->Q + k * h->nc, sizeof(double) * h->nc);
+            for (int pass = 0; pass < 2; pass++)
+                for (int j = 0; j < h->nq; j++) {
+                    const double *qj = h->Q + j * h->nc;
+                    double d = 0;
+                    for (int i = 0; i < h->nc; i++)
+                        d += qj[i] * qk[i];
+                    for (int i = 0; i < h->nc; i++)
+                        qk[i] -= d * qj[i];
+                }
+            double nrm = 0;
+            for (int i = 0; i < h->nc; i++)
+                nrm += qk[i] * qk[i];
+            nrm = sqrt(nrm);
+            if (nrm > 1e-8) {
+                for (int i = 0; i < h->nc; i++)
+                    qk[i] /= nrm;
+                h->nq++;
+            }
+        }
+    }
+    h->nslots = (size_t)LAT_NDIR * L->n;
+    h->bflags = malloc(h->nslots);
+    if (fail || !h->C || !h->cb || !h->bflags || !h->Q) {
+        mg_free(h);
+        return df_error_set(e, DF_EMEM, "multigrid: out of memory");
+    }
+    *out = h;
+    return DF_OK;
+}
+
+void mg_free(mg_hier *h)
+{
+    if (!h)
+        return;
+    for (int l = 0; l < h->nlev; l++) {
+        mg_level *v = &h->lv[l];
+        free(v->A);
+        free(v->Dinv);
+        free(v->r);
+        free(v->z);
+        free(v->t);
+        free(v->mark);
+        free(v->list);
+    }
+    free(h->C);
+    free(h->Q);
+    free(h->cb);
+    free(h->bflags);
+    free(h);
+}
+
+static int full_build(mg_hier *h, const struct lattice *L)
+{
+    mg_level *v0 = &h->lv[0];
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < v0->n; i++)
+        level0_dinv(h, L, i);
+    for (int l = 1; l < h->nlev; l++) {
+        mg_level *v = &h->lv[l];
+#pragma omp parallel for schedule(dynamic, 64)
+        for (size_t I = 0; I < v->n; I++) {
+            build_row(h, L, l, I);
+        }
+        h->rows_rebuilt += (long)v->n;
+    }
+    return factor_coarsest(h);
+}
+
+static void mark(mg_level *v, size_t i)
+{
+    if (!v->mark[i]) {
+        v->mark[i] = 1;
+        v->list[v->nlist++] = i;
+    }
+}
+
+/* mark coarse nodes of level l+1 supporting node p of level l */
+static void mark_supp(mg_hier *h, int l, const int p[3])
+{
+    mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
+    int sx_[2], sy_[2], sz_[2];
+    int nx = supp1(p[0], F->cz[0], sx_), ny = supp1(p[1], F->cz[1], sy_), nz = supp1(p[2], F->cz[2], sz_);
+    for (int a = 0; a < nz; a++)
+        for (int b = 0; b < ny; b++)
+            for (int c = 0; c < nx; c++)
+                if (sx_[c] < C->s[0] && sy_[b] < C->s[1] && sz_[a] < C->s[2])
+                    mark(C, lvnode(C, sx_[c], sy_[b], sz_[a]));
+}
+
+int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
+{
+    if (h->built && h->version == L->broken_version)
+        return DF_OK;
+    int rc = DF_OK;
+    size_t nchanged = 0;
+    if (h->built)
+        for (size_t s = 0; s < h->nslots; s++)
+            nchanged += h->bflags[s] != L->broken[s];
+    if (!h->built || nchanged > L->n / 64 + 16) {
+        rc = full_build(h, L);
+    } else if (nchanged > 0) {
+        mg_level *v0 = &h->lv[0];
+        for (size_t s = 0; s < h->nslots; s++) {
+            if (h->bflags[s] == L->broken[s])
+                continue;
+            int d = (int)(s / L->n);
+            size_t i = s % L->n, j = (size_t)((long)i + L->off[d]);
+            mark(v0, i);
+            mark(v0, j);
+        }
+        for (int l = 0; l + 1 < h->nlev; l++) {
+            mg_level *v = &h->lv[l];
+            for (size_t k = 0; k < v->nlist; k++) {
+                int p[3];
+                lvxyz(v, v->list[k], p);
+                mark_supp(h, l, p);
+            }
+        }
+        for (size_t k = 0; k < v0->nlist; k++)
+            level0_dinv(h, L, v0->list[k]);
+        for (int l = 1; l < h->nlev; l++) {
+            mg_level *v = &h->lv[l];
+            for (size_t k = 0; k < v->nlist; k++) {
+                size_t I = v->list[k];
+                build_row(h, L, l, I);
+            }
+            h->rows_rebuilt += (long)v->nlist;
+        }
+        for (int l = 0; l < h->nlev; l++) {
+            mg_level *v = &h->lv[l];
+            for (size_t k = 0; k < v->nlist; k++)
+                v->mark[v->list[k]] = 0;
+            v->nlist = 0;
+        }
+        rc = factor_coarsest(h);
+    }
+    if (rc != DF_OK)
+        return df_error_set(e, DF_ENUM, "multigrid: coarsest-grid factorisation failed");
+    memcpy(h->bflags, L->broken, h->nslots);
+    h->version = L->broken_version;
+    h->built = 1;
+    return DF_OK;
+}
+
+/* y = A_l x */
+static void apply_A(mg_hier *h, const struct lattice *L, int l, const double *x, double *y)
+{
+    mg_level *v = &h->lv[l];
+    if (l == 0) {
+        lat_k0_apply(L, x, y);
+        return;
+    }
+    const int sx = v->s[0], sy = v->s[1], sz = v->s[2];
+#pragma omp parallel for schedule(static) if (v->n > 4096)
+    for (int Z = 0; Z < sz; Z++)
+        for (int Y = 0; Y < sy; Y++)
+            for (int X = 0; X < sx; X++) {
+                size_t I = lvnode(v, X, Y, Z);
+                const float *A = v->A + I * NB * BS;
+                double a0 = 0, a1 = 0, a2 = 0;
+                for (int oz = -1; oz <= 1; oz++) {
+                    if (Z + oz < 0 || Z + oz >= sz)
+                        continue;
+                    for (int oy = -1; oy <= 1; oy++) {
+                        if (Y + oy < 0 || Y + oy >= sy)
+                            continue;
+                        for (int ox = -1; ox <= 1; ox++) {
+                            if (X + ox < 0 || X + ox >= sx)
+                                continue;
+                            const float *B = A + offset_index(ox, oy, oz) * BS;
+                            const double *xv = x + 3 * lvnode(v, X + ox, Y + oy, Z + oz);
+                            a0 += B[0] * xv[0] + B[1] * xv[1] + B[2] * xv[2];
+                            a1 += B[3] * xv[0] + B[4] * xv[1] + B[5] * xv[2];
+                            a2 += B[6] * xv[0] + B[7] * xv[1] + B[8] * xv[2];
+                        }
+                    }
+                }
+                y[3 * I] = a0;
+                y[3 * I + 1] = a1;
+                y[3 * I + 2] = a2;
+            }
+}
+
+/* z (+)= Dinv * r  (add = 0: assign) */
+static void jacobi(const mg_level *v, const double *r, double *z, int add)
+{
+#pragma omp parallel for schedule(static) if (v->n > 4096)
+    for (size_t i = 0; i < v->n; i++) {
+        const double *D = v->Dinv + BS * i, *ri = r + 3 * i;
+        double q0 = D[0] * ri[0] + D[1] * ri[1] + D[2] * ri[2];
+        double q1 = D[3] * ri[0] + D[4] * ri[1] + D[5] * ri[2];
+        double q2 = D[6] * ri[0] + D[7] * ri[1] + D[8] * ri[2];
+        if (add) {
+            z[3 * i] += q0;
+            z[3 * i + 1] += q1;
+            z[3 * i + 2] += q2;
+        } else {
+            z[3 * i] = q0;
+            z[3 * i + 1] = q1;
+            z[3 * i + 2] = q2;
+        }
+    }
+}
+
+static void residual(mg_hier *h, const struct lattice *L, int l, const double *r, const double *z, double *t)
+{
+    mg_level *v = &h->lv[l];
+    apply_A(h, L, l, z, t);
+#pragma omp parallel for schedule(static) if (v->n > 4096)
+    for (size_t i = 0; i < 3 * v->n; i++)
+        t[i] = r[i] - t[i];
+}
+
+/* rc = P^T rf (gather over the fine neighbourhood of each coarse node) */
+static void restrict_(mg_hier *h, int l, const double *rf, double *rc)
+{
+    mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
+#pragma omp parallel for schedule(static) if (C->n > 512)
+    for (size_t I = 0; I < C->n; I++) {
+        int P[3], lo[3], hi[3];
+        lvxyz(C, I, P);
+        for (int c = 0; c < 3; c++) {
+            lo[c] = F->cz[c] ? 2 * P[c] - 1 : P[c];
+            hi[c] = F->cz[c] ? 2 * P[c] + 1 : P[c];
+            if (lo[c] < 0)
+                lo[c] = 0;
+            if (hi[c] > F->s[c] - 1)
+                hi[c] = F->s[c] - 1;
+        }
+        double a0 = 0, a1 = 0, a2 = 0;
+        for (int fz = lo[2]; fz <= hi[2]; fz++)
+            for (int fy = lo[1]; fy <= hi[1]; fy++) {
+                double wyz = w1(fy, P[1], F->cz[1]) * w1(fz, P[2], F->cz[2]);
+                for (int fx = lo[0]; fx <= hi[0]; fx++) {
+                    double w = wyz * w1(fx, P[0], F->cz[0]);
+                    const double *q = rf + 3 * lvnode(F, fx, fy, fz);
+                    a0 += w * q[0];
+                    a1 += w * q[1];
+                    a2 += w * q[2];
+                }
+            }
+        rc[3 * I] = a0;
+        rc[3 * I + 1] = a1;
+        rc[3 * I + 2] = a2;
+    }
+}
+
+/* zf += P zc */
+static void prolong_add(mg_hier *h, int l, const double *zc, double *zf)
+{
+    mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
+#pragma omp parallel for schedule(static) if (F->n > 4096)
+    for (size_t i = 0; i < F->n; i++) {
+        int p[3];
+        lvxyz(F, i, p);
+        int sx_[2], sy_[2], sz_[2];
+        int nx = supp1(p[0], F->cz[0], sx_), ny = supp1(p[1], F->cz[1], sy_), nz = supp1(p[2], F->cz[2], sz_);
+        double a0 = 0, a1 = 0, a2 = 0;
+        for (int a = 0; a < nz; a++)
+            for (int b = 0; b < ny; b++)
+                for (int c = 0; c < nx; c++) {
+                    double w = w1(p[0], sx_[c], F->cz[0]) * w1(p[1], sy_[b], F->cz[1]) * w1(p[2], sz_[a], F->cz[2]);
+                    const double *q = zc + 3 * lvnode(C, sx_[c], sy_[b], sz_[a]);
+                    a0 += w * q[0];
+                    a1 += w * q[1];
+                    a2 += w * q[2];
+                }
+        zf[3 * i] += a0;
+        zf[3 * i + 1] += a1;
+        zf[3 * i + 2] += a2;
+    }
+}
+
+static void vcycle(mg_hier *h, const struct lattice *L, int l, const double *r, double *z)
+{
+    mg_level *v = &h->lv[l];
+    if (l == h->nlev - 1) {
+        solve_coarsest(h, r, z);
+        return;
+    }
+    jacobi(v, r, z, 0);
+    for (int k = 1; k < h->nu; k++) {
+        residual(h, L, l, r, z, v->t);
+        jacobi(v, v->t, z, 1);
+    }
+    residual(h, L, l, r, z, v->t);
+    mg_level *c = &h->lv[l + 1];
+    restrict_(h, l, v->t, c->r);
+    vcycle(h, L, l + 1, c->r, c->z);
+    prolong_add(h, l, c->z, z);
+    for (int k = 0; k < h->nu; k++) {
+        residual(h, L, l, r, z, v->t);
+        jacobi(v, v->t, z, 1);
+    }
+}
+
+void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z) { vcycle(h, L, 0, r, z); }
+
+int mg_levels(const mg_hier *h) { return h->nlev; }
+long mg_rows_rebuilt(const mg_hier *h) { return h->rows_rebuilt; }
+
+size_t mg_bytes(const mg_hier *h)
+{
+    size_t b = sizeof *h + (size_t)h->nc * h->nc * 8 + h->nslots;
+    for (int l = 0; l < h->nlev; l++) {
+        const mg_level *v = &h->lv[l];
+        b += v->n * (BS * 8 + 1 + sizeof(size_t) + 3 * 8);
+        if (l > 0)
+            b += v->n * (NB * BS * sizeof(float) + 6 * 8);
+    }
+    return b;
+}

@@ -1,0 +1,28 @@
+/* mg.h — geometric multigrid V-cycle for the reference stiffness K0 of the
+ * spring lattice (eq. 3 linearised at the undeformed lattice, broken springs
+ * removed): Galerkin coarse operators R K0 P with trilinear P, 27-point 3x3-block
+ * stencils, block l1-Jacobi smoothing, dense Cholesky on the coarsest grid.
+ * The hierarchy is a pure function of the broken set: after breaks only the
+ * affected stencil rows are recomputed, by the same code as a full build. */
+#ifndef DF_MG_H
+#define DF_MG_H
+
+#include <stdint.h>
+
+#include "core/error.h"
+#include "lattice/lattice_impl.h"
+
+typedef struct mg_hier mg_hier;
+
+int mg_create(const struct lattice *L, mg_hier **out, df_error *e);
+void mg_free(mg_hier *h);
+/* Bring the hierarchy in line with the lattice's current broken set. */
+int mg_update(mg_hier *h, const struct lattice *L, df_error *e);
+/* z = M^-1 r (one V-cycle), full 3n vectors. */
+void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z);
+/* Diagnostics */
+int mg_levels(const mg_hier *h);
+size_t mg_bytes(const mg_hier *h);
+long mg_rows_rebuilt(const mg_hier *h);
+
+#endif
