@@ -45,7 +45,7 @@ static void figw_label(const char *key, const char *value, char *buf, size_t n)
         snprintf(buf, n, "%.40s...", value);
 }
 
-/* Members of a sweep directory from DIR/sweep.tsv; 0 if there is none. */
+/* Members of a sweep directory (DIR/sweep.tsv) that hold water_mass.tsv; 0 if none. */
 static int figw_read_sweep(const char *dir, figw_member *m, int max, char *key, size_t keyn, df_error *e)
 {
     char path[4096], line[1024];
@@ -59,6 +59,12 @@ static int figw_read_sweep(const char *dir, figw_member *m, int max, char *key, 
     while (fgets(line, sizeof line, f) && n < max) {
         char k[256], v[256], s[256];
         if (sscanf(line, "%255[^\t]\t%255[^\t]\t%255[^\t\n]", k, v, s) != 3 || !strcmp(k, "key"))
+            continue;
+        /* only members that hold water output (a sweep of other runs may not) */
+        char member[4096], mass[4096];
+        df_error ignore;
+        if (outdir_path(member, sizeof member, dir, s, &ignore) ||
+            outdir_path(mass, sizeof mass, member, "water_mass.tsv", &ignore) || !outdir_exists(mass))
             continue;
         snprintf(key, keyn, "%s", k);
         snprintf(m[n].subdir, sizeof m[n].subdir, "%s", s);
