@@ -2,8 +2,12 @@
 # run_all.sh — runs every C test binary (build/tests/test_*) and every shell test
 # (tests/t_*.sh); fails if any fails. Shell tests get DRYFRAC=path/to/binary.
 BUILD=${BUILD:-build}
-export DRYFRAC="$(cd "$(dirname "$0")/.." && pwd)/$BUILD/dryfrac"
-export DF_BUILD="$(cd "$(dirname "$0")/.." && pwd)/$BUILD"
+case "$BUILD" in
+    /*) DF_BUILD="$BUILD" ;;
+    *) DF_BUILD="$(cd "$(dirname "$0")/.." && pwd)/$BUILD" ;;
+esac
+export DF_BUILD
+export DRYFRAC="$DF_BUILD/dryfrac"
 fail=0; n=0
 for t in "$BUILD"/tests/test_* "$(dirname "$0")"/t_*.sh; do
     [ -x "$t" ] || continue
