@@ -494,7 +494,8 @@ int lattice_set_broken_flags(lattice *L, const uint8_t *flags, size_t n)
 
 /* y = K0 u, the reference stiffness sum_springs k n0 n0^T (eq. 3 linearised at the
  * undeformed lattice), gather form: each node sums its own 18 incident springs,
- * so planes run in parallel without colouring (deterministic). */
+ * so planes run in parallel without colouring (deterministic). n0 n0^T is sparse:
+ * one entry for n.n. springs, a 2x2 block 1/2 [1 s; s 1] for n.n.n. springs. */
 void lat_k0_apply(const lattice *L, const double *u, double *y)
 {
     const int sx = L->sx, sy = L->sy, sz = L->sz;
@@ -507,33 +508,32 @@ void lat_k0_apply(const lattice *L, const double *u, double *y)
             memset(yr, 0, sizeof(double) * 3 * sx);
             for (int d = 0; d < LAT_NDIR; d++) {
                 const int *o = LAT_DIR[d];
-                const double kd = L->k[d], inv2 = 1.0 / (L->a0[d] * L->a0[d]);
                 const long off = L->off[d];
                 const uint8_t *br = L->broken + (size_t)d * L->n + base;
-                /* spring (X,Y,Z) -> (X+dX, Y+dY, Z+dZ) starts here */
-                if (Y + o[1] >= 0 && Y + o[1] < sy && Z + o[2] >= 0 && Z + o[2] < sz) {
-                    const double *uj = ur + 3 * off;
-                    const int xe = sx - o[0];
-                    for (int X = 0; X < xe; X++) {
-                        double kk = kd * inv2 * (double)(1 - br[X]);
-                        double nu = kk * (o[0] * (uj[3 * X] - ur[3 * X]) + o[1] * (uj[3 * X + 1] - ur[3 * X + 1]) +
-                                          o[2] * (uj[3 * X + 2] - ur[3 * X + 2]));
-                        yr[3 * X] -= nu * o[0];
-                        yr[3 * X + 1] -= nu * o[1];
-                        yr[3 * X + 2] -= nu * o[2];
+                /* axes a, b and sign sg of the direction: n0 = (e_a + sg e_b)/sqrt2 (or e_a) */
+                int a = o[0] ? 0 : (o[1] ? 1 : 2), b = -1;
+                double sg = 0.0;
+                for (int c = a + 1; c < 3; c++)
+                    if (o[c]) {
+                        b = c;
+                        sg = o[c] * o[a];
                     }
-                }
-                /* spring (X-dX, Y-dY, Z-dZ) -> (X,Y,Z) ends here */
-                if (Y - o[1] >= 0 && Y - o[1] < sy && Z - o[2] >= 0 && Z - o[2] < sz) {
-                    const double *uh = ur - 3 * off;
-                    const uint8_t *bh = br - off;
-                    for (int X = o[0]; X < sx; X++) {
-                        double kk = kd * inv2 * (double)(1 - bh[X]);
-                        double nu = kk * (o[0] * (ur[3 * X] - uh[3 * X]) + o[1] * (ur[3 * X + 1] - uh[3 * X + 1]) +
-                                          o[2] * (ur[3 * X + 2] - uh[3 * X + 2]));
-                        yr[3 * X] += nu * o[0];
-                        yr[3 * X + 1] += nu * o[1];
-                        yr[3 * X + 2] += nu * o[2];
+                const double kd = b < 0 ? L->k[d] : 0.5 * L->k[d];
+                const int ob = b < 0 ? a : b; /* unused component when n.n. (sg = 0) */
+                for (int pass = 0; pass < 2; pass++) {
+                    /* pass 0: spring from here to +o; pass 1: spring from -o to here */
+                    int Yn = pass ? Y - o[1] : Y + o[1], Zn = pass ? Z - o[2] : Z + o[2];
+                    if (Yn < 0 || Yn >= sy || Zn < 0 || Zn >= sz)
+                        continue;
+                    const double *un = pass ? ur - 3 * off : ur + 3 * off;
+                    const uint8_t *bb = pass ? br - off : br;
+                    const int x0 = pass ? o[0] : 0, x1 = pass ? sx : sx - o[0];
+                    for (int X = x0; X < x1; X++) {
+                        double kk = kd * (double)(1 - bb[X]);
+                        double du = (un[3 * X + a] - ur[3 * X + a]) + sg * (un[3 * X + ob] - ur[3 * X + ob]);
+                        double f = kk * du; /* force on this node along n0 (times sqrt2 for n.n.n.) */
+                        yr[3 * X + a] -= f;
+                        yr[3 * X + ob] -= sg * f;
                     }
                 }
             }

@@ -42,6 +42,9 @@ struct mg_hier {
     double Kd[LAT_NDIR][BS]; /* k n0 n0^T per direction */
     int kd_n[LAT_NDIR], kd_e[LAT_NDIR][4]; /* its nonzero entries */
     double kd_v[LAT_NDIR][4];
+    float ud_v[LAT_NDIR][4]; /* the same entries of n0 n0^T without k (1 or +-1/2) */
+    float *M1, *M2;          /* level 1: k1 and k2 parts of P^T K0 P (exact dyadic sums) */
+    double k1, k2;
     long rows_rebuilt;
     int nu;
     double shift_rel, l1, omega;
@@ -115,7 +118,7 @@ static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double ks
     memcpy(D, row + CENTRE * BS, sizeof D);
     for (int r = 0; r < 3; r++) {
         double sum = 0.0;
-        for (int o = 0; o < NB; o++)
+        for (int o = 0; o < NB && h->l1 != 0.0; o++)
             if (o != CENTRE)
                 for (int c = 0; c < 3; c++)
                     sum += fabs(row[o * BS + 3 * r + c]);
@@ -141,78 +144,96 @@ static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double ks
     Dinv[8] = (D[0] * D[4] - D[1] * D[3]) * id;
 }
 
+/* Smoother block of fine node i: the diagonal block of K0, the sum of k n0 n0^T
+ * over its intact incident springs (fixed order). */
 static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
 {
-    double B[NB][BS];
     int p[3];
     lvxyz(&h->lv[0], i, p);
-    fine_row(h, L, p, B);
-    make_dinv(h, &B[0][0], h->kscale, h->lv[0].Dinv + BS * i);
+    double row[NB * BS];
+    double *D = row + CENTRE * BS;
+    memset(D, 0, sizeof(double) * BS);
+    const int s[3] = {L->sx, L->sy, L->sz};
+    for (int d = 0; d < LAT_NDIR; d++)
+        for (int sg = 1; sg >= -1; sg -= 2) {
+            const int *o = LAT_DIR[d];
+            int q[3] = {p[0] + sg * o[0], p[1] + sg * o[1], p[2] + sg * o[2]};
+            if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
+                continue;
+            size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
+            if (L->broken[slot])
+                continue;
+            for (int e = 0; e < BS; e++)
+                D[e] += h->Kd[d][e];
+        }
+    if (h->l1 != 0.0) { /* l1-Jacobi needs the whole row */
+        double B[NB][BS];
+        fine_row(h, L, p, B);
+        memcpy(row, B, sizeof row);
+    }
+    make_dinv(h, row, h->kscale, h->lv[0].Dinv + BS * i);
 }
 
-/* Row I of level 1 straight from the fine springs: A1[I][J] = sum over fine
- * nodes i near I and their unbroken springs (i, j): w_iI (w_iJ - w_jJ) k n0 n0^T. */
-static void build_row1(mg_hier *h, const struct lattice *L, size_t I, double *Ac)
+/* Level 1 = P^T K0 P accumulated spring by spring, separately for the k1 (n.n.)
+ * and k2 (n.n.n.) families: every term c_J c_K n0 n0^T is a dyadic rational
+ * (trilinear weights are multiples of 1/8, n0 n0^T entries 1 or +-1/2), so the
+ * single-precision sums are exact and independent of order. A break subtracts
+ * its term exactly: the incremental result equals a fresh build bit for bit. */
+static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, float sign)
 {
     mg_level *F = &h->lv[0], *C = &h->lv[1];
-    int P[3];
-    lvxyz(C, I, P);
-    memset(Ac, 0, sizeof(double) * NB * BS);
-    int lo[3], hi[3];
+    int d = (int)(slot / L->n);
+    int p[3], q[3];
+    lvxyz(F, slot % L->n, p);
+    for (int c = 0; c < 3; c++)
+        q[c] = p[c] + LAT_DIR[d][c];
+    int jl[3], jh[3];
     for (int c = 0; c < 3; c++) {
-        lo[c] = F->cz[c] ? 2 * P[c] - 1 : P[c];
-        hi[c] = F->cz[c] ? 2 * P[c] + 1 : P[c];
-        if (lo[c] < 0)
-            lo[c] = 0;
-        if (hi[c] > F->s[c] - 1)
-            hi[c] = F->s[c] - 1;
+        int a[2], b[2];
+        int na = supp1(p[c], F->cz[c], a), nb = supp1(q[c], F->cz[c], b);
+        jl[c] = a[0] < b[0] ? a[0] : b[0];
+        jh[c] = a[na - 1] > b[nb - 1] ? a[na - 1] : b[nb - 1];
     }
-    for (int fz = lo[2]; fz <= hi[2]; fz++)
-        for (int fy = lo[1]; fy <= hi[1]; fy++)
-            for (int fx = lo[0]; fx <= hi[0]; fx++) {
-                const int p[3] = {fx, fy, fz};
-                double wi = w1(fx, P[0], F->cz[0]) * w1(fy, P[1], F->cz[1]) * w1(fz, P[2], F->cz[2]);
-                if (wi == 0.0)
-                    continue;
-                size_t i = lvnode(F, fx, fy, fz);
-                for (int d = 0; d < LAT_NDIR; d++)
-                    for (int sg = 1; sg >= -1; sg -= 2) {
-                        const int *o = LAT_DIR[d];
-                        int q[3] = {fx + sg * o[0], fy + sg * o[1], fz + sg * o[2]};
-                        if (q[0] < 0 || q[0] >= F->s[0] || q[1] < 0 || q[1] >= F->s[1] || q[2] < 0 || q[2] >= F->s[2])
-                            continue;
-                        size_t j = lvnode(F, q[0], q[1], q[2]);
-                        if (L->broken[(size_t)d * L->n + (sg > 0 ? i : j)])
-                            continue;
-                        int jl[3], jh[3];
-                        for (int c = 0; c < 3; c++) {
-                            int a[2], b[2];
-                            int na = supp1(p[c], F->cz[c], a), nb = supp1(q[c], F->cz[c], b);
-                            jl[c] = a[0] < b[0] ? a[0] : b[0];
-                            jh[c] = a[na - 1] > b[nb - 1] ? a[na - 1] : b[nb - 1];
-                        }
-                        for (int Jz = jl[2]; Jz <= jh[2]; Jz++)
-                            for (int Jy = jl[1]; Jy <= jh[1]; Jy++)
-                                for (int Jx = jl[0]; Jx <= jh[0]; Jx++) {
-                                    double wiJ = w1(fx, Jx, F->cz[0]) * w1(fy, Jy, F->cz[1]) * w1(fz, Jz, F->cz[2]);
-                                    double wjJ =
-                                        w1(q[0], Jx, F->cz[0]) * w1(q[1], Jy, F->cz[1]) * w1(q[2], Jz, F->cz[2]);
-                                    double cw = wi * (wiJ - wjJ);
-                                    if (cw == 0.0)
-                                        continue;
-                                    double *Ao = Ac + offset_index(Jx - P[0], Jy - P[1], Jz - P[2]) * BS;
-                                    for (int k = 0; k < h->kd_n[d]; k++)
-                                        Ao[h->kd_e[d][k]] += cw * h->kd_v[d][k];
-                                }
-                    }
+    int nu = 0;
+    size_t J[8];
+    int Jc[8][3];
+    float cw[8];
+    for (int Jz = jl[2]; Jz <= jh[2]; Jz++) {
+        double wjz = w1(q[2], Jz, F->cz[2]), wiz = w1(p[2], Jz, F->cz[2]);
+        for (int Jy = jl[1]; Jy <= jh[1]; Jy++) {
+            double wjy = wjz * w1(q[1], Jy, F->cz[1]), wiy = wiz * w1(p[1], Jy, F->cz[1]);
+            for (int Jx = jl[0]; Jx <= jh[0]; Jx++) {
+                double c = wjy * w1(q[0], Jx, F->cz[0]) - wiy * w1(p[0], Jx, F->cz[0]);
+                if (c != 0.0 && nu < 8) {
+                    J[nu] = lvnode(C, Jx, Jy, Jz);
+                    Jc[nu][0] = Jx;
+                    Jc[nu][1] = Jy;
+                    Jc[nu][2] = Jz;
+                    cw[nu++] = (float)c;
+                }
             }
+        }
+    }
+    float *M = d < 3 ? h->M1 : h->M2;
+    const int ne = h->kd_n[d];
+    for (int a = 0; a < nu; a++) {
+        float *Ma = M + J[a] * NB * BS;
+        for (int b = 0; b < nu; b++) {
+            float *Mo = Ma + offset_index(Jc[b][0] - Jc[a][0], Jc[b][1] - Jc[a][1], Jc[b][2] - Jc[a][2]) * BS;
+            float c = sign * cw[a] * cw[b];
+            for (int k = 0; k < ne; k++)
+                Mo[h->kd_e[d][k]] += c * h->ud_v[d][k];
+        }
+    }
 }
 
 /* Row I of level l >= 1 from level l-1 (gather; fixed order). */
 static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, double *Ac)
 {
     if (l == 1) {
-        build_row1(h, L, I, Ac);
+        const float *m1 = h->M1 + I * NB * BS, *m2 = h->M2 + I * NB * BS;
+        for (int q = 0; q < NB * BS; q++)
+            Ac[q] = h->k1 * (double)m1[q] + h->k2 * (double)m2[q];
         return;
     }
     mg_level *F = &h->lv[l - 1], *C = &h->lv[l];
@@ -400,6 +421,8 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     h->omega = 0.7;
     h->project = 1;
     h->kscale = L->k[0] + L->k[3];
+    h->k1 = L->k[0];
+    h->k2 = L->k[3];
     for (int d = 0; d < LAT_NDIR; d++) {
         const int *o = LAT_DIR[d];
         double n2 = (double)(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
@@ -410,6 +433,7 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
         for (int q = 0; q < BS; q++)
             if (h->Kd[d][q] != 0.0 && h->kd_n[d] < 4) {
                 h->kd_e[d][h->kd_n[d]] = q;
+                h->ud_v[d][h->kd_n[d]] = (float)(o[q / 3] * o[q % 3] / n2);
                 h->kd_v[d][h->kd_n[d]++] = h->Kd[d][q];
             }
     }
@@ -454,6 +478,9 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
         v->t = malloc(sizeof(double) * 3 * v->n);
         fail |= !v->Dinv || !v->mark || !v->list || !v->t || (l > 0 && (!v->A || !v->r || !v->z));
     }
+    h->M1 = calloc(h->lv[1].n * NB * BS, sizeof(float));
+    h->M2 = calloc(h->lv[1].n * NB * BS, sizeof(float));
+    fail |= !h->M1 || !h->M2;
     h->nc = (int)(3 * h->lv[nl - 1].n);
     h->C = malloc(sizeof(double) * h->nc * h->nc);
     h->cb = malloc(sizeof(double) * h->nc);
@@ -523,6 +550,8 @@ void mg_free(mg_hier *h)
         free(v->mark);
         free(v->list);
     }
+    free(h->M1);
+    free(h->M2);
     free(h->C);
     free(h->Q);
     free(h->cb);
@@ -533,6 +562,19 @@ void mg_free(mg_hier *h)
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
+    memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
+    memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int lo[3], hi[3];
+        lat_dir_range(L, d, lo, hi);
+        for (int Z = lo[2]; Z <= hi[2]; Z++)
+            for (int Y = lo[1]; Y <= hi[1]; Y++)
+                for (int X = lo[0]; X <= hi[0]; X++) {
+                    size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
+                    if (!L->broken[slot])
+                        scatter_spring(h, L, slot, 1.0f);
+                }
+    }
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < v0->n; i++)
         level0_dinv(h, L, i);
@@ -586,6 +628,7 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
                 continue;
             int d = (int)(s / L->n);
             size_t i = s % L->n, j = (size_t)((long)i + L->off[d]);
+            scatter_spring(h, L, s, L->broken[s] ? -1.0f : 1.0f);
             mark(v0, i);
             mark(v0, j);
         }
@@ -785,7 +828,7 @@ size_t mg_bytes(const mg_hier *h)
     size_t b = sizeof *h + (size_t)h->nc * h->nc * 8 + h->nslots;
     for (int l = 0; l < h->nlev; l++) {
         const mg_level *v = &h->lv[l];
-        b += v->n * (BS * 8 + 1 + sizeof(size_t) + 3 * 8);
+        b += v->n * (BS * 8 + 1 + sizeof(size_t) + 3 * 8) + (l == 1 ? 2 * v->n * NB * BS * sizeof(float) : 0);
         if (l > 0)
             b += v->n * (NB * BS * sizeof(float) + 6 * 8);
     }
