@@ -95,15 +95,22 @@ int main(void)
         printf("linear theta: interior max |force| %.3g vs restrained scale %.3g (E = %.3g)\n", f_lin, scale,
                st.energy);
         CHECK(f_lin < 0.02 * scale, "linear theta: nearly stress-free interior (%.3g vs %.3g)", f_lin, scale);
-        /* curvature: top surface is a sphere, 1/R = kappa dtheta/dz / (1 + strain) */
+        /* curvature of the top surface along x and y (second differences: blind to a
+         * rigid tilt): 1/R = kappa dtheta/dz per unit deformed length */
         const double *x = lattice_positions_const(L);
-        const double *c = x + 3 * lattice_node(L, N / 2, N / 2, 0);
-        const double *k = x + 3 * lattice_node(L, N / 2 + 4, N / 2, 0);
-        double r = k[0] - c[0], dz = k[2] - c[2];
-        double curv = -2 * dz / (r * r + dz * dz); /* sphere through both points, centre above (z < 0) */
+        double curv = 0;
+        for (int ax = 0; ax < 2; ax++) {
+            const double *c = x + 3 * lattice_node(L, N / 2, N / 2, 0);
+            const double *p = x + 3 * lattice_node(L, N / 2 + (ax ? 0 : 4), N / 2 + (ax ? 4 : 0), 0);
+            const double *m = x + 3 * lattice_node(L, N / 2 - (ax ? 0 : 4), N / 2 - (ax ? 4 : 0), 0);
+            double h = 0.5 * (p[ax] - m[ax]);
+            double ca = -(p[2] + m[2] - 2 * c[2]) / (h * h); /* centre of curvature above (z < 0) */
+            curv += 0.5 * ca;
+            printf("linear theta: top-surface curvature along %c: %.5g\n", ax ? 'y' : 'x', ca);
+        }
         double a_top = 1 + 0.2 * (th[0] - 0.5);
-        double expect = 0.2 * g / a_top; /* d(strain)/dz per unit deformed length */
-        printf("linear theta: top-surface curvature %.5g, expected kappa dtheta/dz / a_top = %.5g\n", curv, expect);
+        double expect = 0.2 * g / a_top;
+        printf("linear theta: mean curvature %.5g, expected kappa dtheta/dz / a_top = %.5g\n", curv, expect);
         CHECK_CLOSE(curv, expect, 0.05, 0);
         /* control: a sigmoid profile is not compatible: large interior forces */
         set_sigmoid(L, 4.0);

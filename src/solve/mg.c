@@ -564,16 +564,24 @@ static int full_build(mg_hier *h, const struct lattice *L)
     mg_level *v0 = &h->lv[0];
     memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
     memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
-    for (int d = 0; d < LAT_NDIR; d++) {
-        int lo[3], hi[3];
-        lat_dir_range(L, d, lo, hi);
-        for (int Z = lo[2]; Z <= hi[2]; Z++)
-            for (int Y = lo[1]; Y <= hi[1]; Y++)
-                for (int X = lo[0]; X <= hi[0]; X++) {
-                    size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
-                    if (!L->broken[slot])
-                        scatter_spring(h, L, slot, 1.0f);
-                }
+    /* springs starting in fine plane Z touch coarse planes (Z-1)/2 .. (Z+2)/2: planes
+     * six apart never share a row, so each colour runs in parallel; the sums are
+     * exact, hence identical in any order */
+    for (int col = 0; col < 6; col++) {
+#pragma omp parallel for schedule(dynamic, 1)
+        for (int Z = col; Z < L->sz; Z += 6)
+            for (int d = 0; d < LAT_NDIR; d++) {
+                int lo[3], hi[3];
+                lat_dir_range(L, d, lo, hi);
+                if (Z < lo[2] || Z > hi[2])
+                    continue;
+                for (int Y = lo[1]; Y <= hi[1]; Y++)
+                    for (int X = lo[0]; X <= hi[0]; X++) {
+                        size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
+                        if (!L->broken[slot])
+                            scatter_spring(h, L, slot, 1.0f);
+                    }
+            }
     }
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < v0->n; i++)

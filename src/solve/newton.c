@@ -61,7 +61,8 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
         /* inner PCG for H dx = -g */
         /* forcing term: measured, tighter inner solves do not pay (the Newton step's
          * own nonlinear error is ~0.2 res^2 here, from the rotations of bending) */
-        double inner_tol = fmax(0.3 * opt->tol_force, NEWTON_ETA * res);
+        double eta_t = fmin(0.1, fmax(NEWTON_ETA, res)); /* loose while far (nonlinear), 1e-3 near */
+        double inner_tol = fmax(0.3 * opt->tol_force, eta_t * res);
         long inner0 = inner;
         region_axpby(R, -1.0, g, 0.0, r);
         memset(dx, 0, sizeof(double) * s->n3);
