@@ -1,12 +1,82 @@
-/* cmd_run.c — the 'run' command (placeholder until implemented). */
+/* cmd_run.c — `dryfrac run [-c FILE] [-s KEY=VALUE]... -o DIR [--sweep K=V1,..] [--force]`:
+ * the coupled drying-fracture simulation of the paper (Sec. II.D) into DIR, one
+ * sub-directory per sweep value. SIGINT/SIGTERM: checkpoint, exit status 6. */
+#include <signal.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "cli.h"
+#include "io/outdir.h"
+#include "sim/sim.h"
+
+/* The one piece of file-scope state: a signal handler can only reach a static flag. */
+static volatile sig_atomic_t run_stop_flag = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    run_stop_flag = 1;
+}
+
+static void install_handlers(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+/* One run into dir (already prepared). */
+static int run_one(const df_params *p, const char *dir, df_error *e)
+{
+    struct sim *s = NULL;
+    int rc = sim_create(p, dir, &s, e);
+    if (rc)
+        return rc;
+    s->stop = &run_stop_flag;
+    rc = sim_run(s, e);
+    if (!rc)
+        rc = sim_finish(s, e);
+    else if (rc == DF_EINTR)
+        sim_flush(s, NULL);
+    sim_free(s);
+    return rc;
+}
 
 int cmd_run(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "dryfrac: error: command 'run' is not implemented yet\n");
-    return 1;
+    cli_opts o;
+    df_error e;
+    df_error_clear(&e);
+    int rc = cli_parse(argc, argv, "run", CLI_CONFIG | CLI_OUT | CLI_SWEEP, &o, &e);
+    if (rc == 1)
+        return 0;
+    if (rc)
+        return cli_report(&e);
+    int existed = outdir_exists(o.out_dir);
+    if ((rc = outdir_prepare(o.out_dir, o.force, &e)))
+        return cli_report(&e);
+    install_handlers();
+    if (!o.n_sweep) {
+        rc = run_one(&o.params, o.out_dir, &e);
+    } else {
+        for (int i = 0; i < o.n_sweep && !rc; i++) {
+            df_params p = o.params;
+            char assign[256], name[256], sub[8192];
+            snprintf(assign, sizeof assign, "%s=%s", o.sweep_key, o.sweep_values[i]);
+            cli_sweep_dirname(&o, i, name, sizeof name);
+            if ((rc = params_set(&p, assign, &e)) || (rc = params_validate(&p, &e)) ||
+                (rc = outdir_path(sub, sizeof sub, o.out_dir, name, &e)) || (rc = outdir_prepare(sub, 1, &e)))
+                break;
+            fprintf(stderr, "run: %s\n", name);
+            rc = run_one(&p, sub, &e);
+        }
+    }
+    if (rc == DF_EINPUT && !existed)
+        outdir_remove(o.out_dir);
+    if (rc)
+        return cli_report(&e);
+    return 0;
 }

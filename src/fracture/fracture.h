@@ -1,0 +1,87 @@
+/* fracture.h — the paper's breaking rule and cascade (Sec. II.A, II.D steps 3-5):
+ * a spring whose force exceeds F_c breaks irreversibly; while any does, the single
+ * most loaded one breaks (ties: lowest spring id) and the network re-equilibrates.
+ * Keeps a cache of every spring's force k(|r|-a) (eq. 3) and every node's residual
+ * |F_alpha|, a priority structure over the forces, and the local-window solver
+ * logic that makes one break cost milliseconds (docs/fracture.md). */
+#ifndef DF_FRACTURE_H
+#define DF_FRACTURE_H
+
+#include <stddef.h>
+
+#include "core/error.h"
+#include "core/params.h"
+#include "lattice/lattice.h"
+#include "solve/relax.h"
+
+typedef struct frac_options {
+    break_mode mode;   /* tension: k(|r|-a) > F_c; magnitude: |k(|r|-a)| > F_c */
+    relax_mode relax;  /* RELAX_FAST (local windows + gap rule) | RELAX_EXACT (global to tol_force per break) */
+    stop_rule stop;    /* STOP_ENERGY (paper's rule) forces the global path with the energy criterion */
+    double F_c;        /* critical force (lattice units) */
+    double tol_force;  /* certification tolerance: max |F_alpha| */
+    double tol_energy; /* relative energy change for STOP_ENERGY */
+    long max_iter;     /* cap of one solve */
+    double safety_c;   /* decision accepted when max residual <= max(tol_force, safety_c * gap) */
+    int window0;       /* initial half-width of the local window around a broken spring (nodes) */
+    int verify;        /* 1: after every accepted fast decision, check it against an exact global solve */
+    int check_energy;  /* 1: record energy before each break and after its re-equilibration */
+} frac_options;
+
+/* Fill defaults from the run parameters (safety_c = 0.1, window0 = 3). */
+void frac_options_from_params(frac_options *o, const df_params *p);
+
+typedef struct frac_stats {
+    long breaks;            /* springs broken by cascades */
+    long relax_box;         /* local-window solves */
+    long relax_global;      /* global solves inside cascades (exact path: one per break) */
+    long window_grows;      /* windows enlarged because their boundary residual was too large */
+    long iterations;        /* solver iterations summed over cascade solves */
+    long verify_checks;     /* decisions checked against an exact solve (verify = 1) */
+    long verify_mismatch;   /* ... of which the exact solve picked another spring or yes/no */
+    double verify_max_amp;  /* max over checks of max|f_exact - f_fast| / max residual */
+    long energy_checks;     /* breaks with energies recorded (check_energy = 1) */
+    long energy_violations; /* ... where E(after break + relax) >= E(before) */
+    double wall_box, wall_global, wall_scan; /* seconds in window solves, global solves, force/residual scans */
+} frac_stats;
+
+typedef struct frac_state frac_state;
+
+int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, frac_state **out, df_error *e);
+void frac_free(frac_state *f);
+
+/* Recompute every spring force and node residual from the lattice (after the
+ * positions, theta or broken flags were changed from outside). */
+void frac_refresh(frac_state *f);
+
+/* Global re-equilibration (relax_solve) to the configured stopping rule with
+ * tolerance tol (force rule) and full refresh. st may be NULL. */
+int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e);
+
+/* Called for every break, before the spring is cut: sid, its signed force
+ * k(|r|-a) in the decision state. Nonzero return aborts the cascade. */
+typedef int (*frac_break_fn)(void *ctx, size_t sid, double force, df_error *e);
+
+/* The cascade from an equilibrium state (call frac_relax_global first): while
+ * the most loaded spring exceeds F_c, break it and re-equilibrate. On return no
+ * spring exceeds F_c and max residual <= tol_force (force rule). *n_breaks gets
+ * the number of breaks. */
+int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_breaks, df_error *e);
+
+/* Break metric of a spring (tension: signed force; magnitude: |force|; 0 for
+ * invalid or broken slots, which therefore never exceed F_c > 0), from the cache. */
+double frac_metric(const frac_state *f, size_t sid);
+/* Cached signed force of spring sid. */
+double frac_force(const frac_state *f, size_t sid);
+/* Most loaded spring (ties: lowest id) and its metric; SIZE_MAX if none. */
+size_t frac_top(const frac_state *f, double *metric);
+/* Max node residual |F_alpha| (cache). */
+double frac_max_residual(const frac_state *f);
+const frac_stats *frac_get_stats(const frac_state *f);
+void frac_reset_stats(frac_state *f);
+
+/* Break springs directly (initial damage at t = 0), with refresh of the touched
+ * forces. No re-equilibration. */
+void frac_break_now(frac_state *f, size_t sid);
+
+#endif

@@ -1,0 +1,416 @@
+/* run.c — the paper's time loop (Sec. II.D): initial state (theta_L = theta_S,
+ * 1 % of the surface springs broken), then per step dt: water field (eqnP) ->
+ * natural lengths (eqna0-eqna2) -> equilibrium (eqnEne) -> cascade of breaks;
+ * outputs, checkpoints (src/sim/checkpoint.h) and the stop flag between steps. */
+#include "sim.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "io/crack_out.h"
+#include "io/outdir.h"
+#include "sim/checkpoint.h"
+
+#define T_EPS 1e-9
+
+double sim_time_of_step(const df_params *p, long k)
+{
+    double t = (double)k * p->time.dt_h;
+    return t > p->time.t_end_h ? p->time.t_end_h : t;
+}
+
+static long steps_total(const df_params *p)
+{
+    double n = ceil(p->time.t_end_h / p->time.dt_h - T_EPS);
+    return n < 0 ? 0 : (long)n;
+}
+
+static int spring_layer(const lattice *lat, size_t sid)
+{
+    int X, Y, Z, d;
+    lattice_spring_ends(lat, sid, &X, &Y, &Z, &d);
+    return LAT_DIR[d][2] < 0 ? Z - 1 : Z;
+}
+
+int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e)
+{
+    *out = NULL;
+    if (strlen(dir) >= SIM_DIR_MAX)
+        return df_error_set(e, DF_EINPUT, "run: output path too long");
+    struct sim *s = calloc(1, sizeof *s);
+    if (!s)
+        return df_error_set(e, DF_EMEM, "run: out of memory");
+    s->p = *p;
+    strcpy(s->dir, dir);
+#ifdef _OPENMP
+    if (p->run.threads > 0)
+        omp_set_num_threads(p->run.threads);
+#endif
+    s->n_steps = steps_total(p);
+    rng_seed(&s->rng, p->run.seed);
+    s->n_layers = p->lattice.N_z + 1;
+    s->layer_broken = calloc((size_t)s->n_layers, sizeof(long));
+    s->layer_broken_last = calloc((size_t)s->n_layers, sizeof(long));
+    s->work_layer = calloc((size_t)s->n_layers, sizeof(double));
+    if (!s->layer_broken || !s->layer_broken_last || !s->work_layer) {
+        sim_free(s);
+        return df_error_set(e, DF_EMEM, "run: out of memory");
+    }
+    int rc;
+    frac_options fo;
+    frac_options_from_params(&fo, p);
+    if ((rc = lattice_create(p, &s->lat, e)) || (rc = relax_create(s->lat, &s->solver, e)) ||
+        (rc = water_create(p, &s->water, e))) {
+        sim_free(s);
+        return rc;
+    }
+    lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
+    if ((rc = frac_create(s->lat, s->solver, &fo, &s->frac, e))) {
+        sim_free(s);
+        return rc;
+    }
+    s->last_ckpt_wall = progress_now();
+    *out = s;
+    return DF_OK;
+}
+
+/* --- outputs ----------------------------------------------------------- */
+
+static int write_depth_rows(struct sim *s, df_error *e)
+{
+    double t0 = progress_now();
+    const df_params *p = &s->p;
+    int Nz = p->lattice.N_z;
+    const double *theta = water_theta_nodes(s->water);
+    double *dth = malloc((size_t)s->n_layers * sizeof *dth);
+    if (!dth)
+        return df_error_set(e, DF_EMEM, "run: out of memory");
+    crack_out_dtheta_dz(theta, Nz, p->lattice.L_z, dth);
+    lattice_layer_energy(s->lat, s->work_layer);
+    double Etot = 0;
+    long btot = 0;
+    for (int Z = 0; Z <= Nz; Z++) {
+        long inter = s->layer_broken[Z] - s->layer_broken_last[Z];
+        fprintf(s->f_depth, "%.10g\t%d\t%.10g\t%ld\t%ld\t%.9g\t%.9g\t%.9g\n", s->t_h, Z, Z * p->lattice.L_z / Nz,
+                s->layer_broken[Z], inter, s->work_layer[Z], dth[Z], theta[Z]);
+        s->layer_broken_last[Z] = s->layer_broken[Z];
+        Etot += s->work_layer[Z];
+        btot += s->layer_broken[Z];
+    }
+    free(dth);
+    fprintf(s->f_front, "%.10g\t%.10g\t%ld\t%.9g\t%.3g\n", s->t_h, crack_out_front_cm(s->water, Nz, p->lattice.L_z), btot,
+            Etot, frac_max_residual(s->frac));
+    s->wall_output += progress_now() - t0;
+    if (ferror(s->f_depth) || ferror(s->f_front))
+        return df_error_set(e, DF_EIO, "run: write error on depth_stats.tsv/front.tsv in '%s'", s->dir);
+    return DF_OK;
+}
+
+static int write_snapshot(struct sim *s, df_error *e)
+{
+    double t0 = progress_now();
+    int rc = crack_out_snapshot(s->dir, s->t_h, s->lat, s->frac, s->p.elastic.F_c, 0.3, e);
+    s->wall_output += progress_now() - t0;
+    return rc;
+}
+
+/* Outputs due at the current time (t = 0 included). */
+static int outputs_due(struct sim *s, df_error *e)
+{
+    const df_params *p = &s->p;
+    int rc, last = s->step >= s->n_steps;
+    double every = p->run.stats_every_h;
+    if (s->t_h + T_EPS >= (double)s->next_stats * every || last) {
+        if ((rc = write_depth_rows(s, e)))
+            return rc;
+        s->next_stats = (long)floor(s->t_h / every + T_EPS) + 1;
+    }
+    int snap = 0;
+    while (s->next_vtk < p->run.n_vtk_times && s->t_h + T_EPS >= p->run.vtk_times_h[s->next_vtk]) {
+        s->next_vtk++;
+        snap = 1;
+    }
+    if (snap && (rc = write_snapshot(s, e)))
+        return rc;
+    return water_recorder_step(s->wrec, s->water, e);
+}
+
+static int open_outputs(struct sim *s, const char *mode, df_error *e)
+{
+    if (!(s->f_cracks = outdir_open(s->dir, "cracks.tsv", mode, e)) ||
+        !(s->f_depth = outdir_open(s->dir, "depth_stats.tsv", mode, e)) ||
+        !(s->f_front = outdir_open(s->dir, "front.tsv", mode, e)))
+        return e->code;
+    return DF_OK;
+}
+
+int sim_reopen_outputs(struct sim *s, df_error *e)
+{
+    const char *names[3] = {"cracks.tsv", "depth_stats.tsv", "front.tsv"};
+    long offs[3] = {s->off_cracks, s->off_depth, s->off_front};
+    for (int i = 0; i < 3; i++) {
+        char path[SIM_DIR_MAX + 64];
+        int rc = outdir_path(path, sizeof path, s->dir, names[i], e);
+        if (rc)
+            return rc;
+        if (truncate(path, (off_t)offs[i]))
+            return df_error_set(e, DF_EIO, "resume: cannot truncate '%s' to %ld bytes", path, offs[i]);
+    }
+    return open_outputs(s, "a", e);
+}
+
+int sim_flush(struct sim *s, df_error *e)
+{
+    FILE *fs[3] = {s->f_cracks, s->f_depth, s->f_front};
+    long *offs[3] = {&s->off_cracks, &s->off_depth, &s->off_front};
+    for (int i = 0; i < 3; i++) {
+        if (!fs[i])
+            continue;
+        if (fflush(fs[i]) || ferror(fs[i]))
+            return df_error_set(e, DF_EIO, "run: write error in '%s' (disk full?)", s->dir);
+        *offs[i] = ftell(fs[i]);
+    }
+    return DF_OK;
+}
+
+/* --- breaks ------------------------------------------------------------ */
+
+struct break_ctx {
+    struct sim *s;
+    double t_h;
+    long step;
+};
+
+static int on_break(void *ctx, size_t sid, double force, df_error *e)
+{
+    struct break_ctx *c = ctx;
+    struct sim *s = c->s;
+    if (crack_out_break(s->f_cracks, s->lat, sid, c->t_h, c->step, force / s->p.elastic.F_c))
+        return df_error_set(e, DF_EIO, "run: write error on cracks.tsv in '%s'", s->dir);
+    s->layer_broken[spring_layer(s->lat, sid)]++;
+    return DF_OK;
+}
+
+static int cmp_size(const void *a, const void *b)
+{
+    size_t x = *(const size_t *)a, y = *(const size_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* t = 0: fraction fracture.initial_broken of the springs with both ends at Z = 0. */
+static int initial_breaks(struct sim *s, df_error *e)
+{
+    int sx, sy, sz;
+    lattice_dims(s->lat, &sx, &sy, &sz);
+    size_t cap = (size_t)sx * sy * 4, n = 0;
+    size_t *top = malloc(cap * sizeof *top);
+    if (!top)
+        return df_error_set(e, DF_EMEM, "run: out of memory");
+    for (int d = 0; d < LAT_NDIR; d++) {
+        if (LAT_DIR[d][2] != 0)
+            continue;
+        for (int Y = 0; Y < sy; Y++)
+            for (int X = 0; X < sx; X++) {
+                size_t sid = lattice_spring_id(s->lat, X, Y, 0, d);
+                if (lattice_slot_valid(s->lat, sid))
+                    top[n++] = sid;
+            }
+    }
+    long nb = (long)floor(s->p.fracture.initial_broken * (double)n + 0.5);
+    for (long i = 0; i < nb; i++) { /* partial Fisher-Yates */
+        size_t j = (size_t)i + (size_t)rng_below(&s->rng, (uint64_t)(n - (size_t)i));
+        size_t tmp = top[i];
+        top[i] = top[j];
+        top[j] = tmp;
+    }
+    qsort(top, (size_t)nb, sizeof *top, cmp_size);
+    struct break_ctx c = {s, 0.0, 0};
+    int rc = DF_OK;
+    for (long i = 0; i < nb && !rc; i++) {
+        rc = on_break(&c, top[i], 0.0, e);
+        frac_break_now(s->frac, top[i]);
+    }
+    s->n_initial = nb;
+    free(top);
+    return rc;
+}
+
+int sim_create(const df_params *p, const char *dir, struct sim **out, df_error *e)
+{
+    struct sim *s;
+    int rc = sim_alloc(p, dir, &s, e);
+    if (rc)
+        return rc;
+    if ((rc = outdir_write_params(dir, p, e)) || (rc = open_outputs(s, "w", e)) ||
+        (rc = water_recorder_create(dir, p, &s->wrec, e)))
+        goto fail;
+    fputs(CRACKS_HEADER, s->f_cracks);
+    fputs(DEPTH_HEADER, s->f_depth);
+    fputs(FRONT_HEADER, s->f_front);
+    if ((rc = initial_breaks(s, e)))
+        goto fail;
+    /* theta_L = theta_S: the undeformed lattice is the equilibrium (checked, not assumed) */
+    if ((rc = frac_relax_global(s->frac, p->elastic.tol_force, NULL, e)) || (rc = outputs_due(s, e)) ||
+        (rc = sim_flush(s, e)))
+        goto fail;
+    s->next_ckpt = 1;
+    progress_start(&s->pg, 0.0);
+    *out = s;
+    return DF_OK;
+fail:
+    sim_free(s);
+    return rc;
+}
+
+int sim_step(struct sim *s, df_error *e)
+{
+    const df_params *p = &s->p;
+    long k = s->step + 1;
+    double t = sim_time_of_step(p, k), t0 = progress_now();
+    int rc;
+    if ((rc = water_advance(s->water, t, e)))
+        return rc;
+    double t1 = progress_now();
+    s->wall_water += t1 - t0;
+    lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
+    relax_stats rs;
+    if ((rc = frac_relax_global(s->frac, p->elastic.tol_force, &rs, e)))
+        return rc;
+    s->n_relax_step++;
+    s->step_iterations += rs.iterations;
+    double t2 = progress_now();
+    s->wall_step_relax += t2 - t1;
+    struct break_ctx c = {s, t, k};
+    long nb = 0;
+    if ((rc = frac_cascade(s->frac, on_break, &c, &nb, e)))
+        return rc;
+    s->wall_cascade += progress_now() - t2;
+    s->n_breaks += nb;
+    if (nb > s->max_cascade)
+        s->max_cascade = nb;
+    s->step = k;
+    s->t_h = t;
+    if ((rc = outputs_due(s, e)))
+        return rc;
+    if (!s->quiet) {
+        char label[160];
+        snprintf(label, sizeof label, "t=%.1f/%.0f h breaks=%ld", t, p->time.t_end_h, s->n_breaks + s->n_initial);
+        progress_update(&s->pg, s->n_steps ? (double)k / (double)s->n_steps : 1.0, label);
+    }
+    return DF_OK;
+}
+
+static int checkpoint(struct sim *s, df_error *e)
+{
+    int rc = sim_flush(s, e);
+    if (rc)
+        return rc;
+    if ((rc = ckpt_write(s, e)))
+        return rc;
+    s->last_ckpt_wall = progress_now();
+    return DF_OK;
+}
+
+int sim_run(struct sim *s, df_error *e)
+{
+    const df_params *p = &s->p;
+    int rc;
+    while (s->step < s->n_steps) {
+        if (s->stop && *s->stop) {
+            if ((rc = checkpoint(s, e)))
+                return rc;
+            return df_error_set(e, DF_EINTR, "run: interrupted at t = %g h; checkpoint written, continue with 'dryfrac resume %s'",
+                                s->t_h, s->dir);
+        }
+        if ((rc = sim_step(s, e)))
+            return rc;
+        int due = 0;
+        if (p->run.checkpoint_every_h > 0 && s->t_h + T_EPS >= (double)s->next_ckpt * p->run.checkpoint_every_h) {
+            due = 1;
+            s->next_ckpt = (long)floor(s->t_h / p->run.checkpoint_every_h + T_EPS) + 1;
+        }
+        if (progress_now() - s->last_ckpt_wall >= p->run.checkpoint_wall_s)
+            due = 1;
+        if (due && s->step < s->n_steps && (rc = checkpoint(s, e)))
+            return rc;
+    }
+    return checkpoint(s, e);
+}
+
+int sim_finish(struct sim *s, df_error *e)
+{
+    int rc = sim_flush(s, e);
+    if (rc)
+        return rc;
+    frac_stats fsum = *frac_get_stats(s->frac); /* + counters from before a resume */
+    fsum.relax_box += s->frac_base.relax_box;
+    fsum.relax_global += s->frac_base.relax_global;
+    fsum.window_grows += s->frac_base.window_grows;
+    fsum.iterations += s->frac_base.iterations;
+    const frac_stats *fs = &fsum;
+    FILE *f = outdir_open(s->dir, "run_stats.tsv", "w", e);
+    if (!f)
+        return e->code;
+    double wall = progress_now() - s->pg.t0_wall;
+    fprintf(f, "key\tvalue\n");
+    fprintf(f, "t_h\t%.10g\nsteps\t%ld\nbreaks_initial\t%ld\nbreaks\t%ld\nmax_cascade\t%ld\n", s->t_h, s->step,
+            s->n_initial, s->n_breaks, s->max_cascade);
+    fprintf(f, "relax_step\t%ld\nrelax_box\t%ld\nrelax_global_cascade\t%ld\nwindow_grows\t%ld\n", s->n_relax_step,
+            fs->relax_box, fs->relax_global, fs->window_grows);
+    fprintf(f, "iterations_step\t%ld\niterations_total\t%ld\n", s->step_iterations, fs->iterations);
+    fprintf(f, "wall_s\t%.3f\nwall_water_s\t%.3f\nwall_step_relax_s\t%.3f\nwall_cascade_s\t%.3f\nwall_output_s\t%.3f\n", wall,
+            s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
+    fprintf(f, "wall_box_s\t%.3f\nwall_global_s\t%.3f\nwall_scan_s\t%.3f\n", fs->wall_box, fs->wall_global, fs->wall_scan);
+    if ((rc = outdir_close(f, "run_stats.tsv", e)))
+        return rc;
+    FILE *fl[3] = {s->f_cracks, s->f_depth, s->f_front};
+    const char *nm[3] = {"cracks.tsv", "depth_stats.tsv", "front.tsv"};
+    s->f_cracks = s->f_depth = s->f_front = NULL;
+    for (int i = 0; i < 3; i++)
+        if (fl[i] && !rc)
+            rc = outdir_close(fl[i], nm[i], e);
+        else if (fl[i])
+            fclose(fl[i]);
+    if (s->wrec) {
+        water_recorder *w = s->wrec;
+        s->wrec = NULL;
+        int rc2 = water_recorder_close(w, e);
+        if (!rc)
+            rc = rc2;
+    }
+    if (!s->quiet) {
+        char label[160];
+        snprintf(label, sizeof label, "t=%.1f h breaks=%ld", s->t_h, s->n_breaks + s->n_initial);
+        progress_finish(&s->pg, label);
+    }
+    return rc;
+}
+
+void sim_free(struct sim *s)
+{
+    if (!s)
+        return;
+    if (s->f_cracks)
+        fclose(s->f_cracks);
+    if (s->f_depth)
+        fclose(s->f_depth);
+    if (s->f_front)
+        fclose(s->f_front);
+    if (s->wrec) {
+        df_error e;
+        water_recorder_close(s->wrec, &e);
+    }
+    frac_free(s->frac);
+    relax_free(s->solver);
+    lattice_free(s->lat);
+    water_free(s->water);
+    free(s->layer_broken);
+    free(s->layer_broken_last);
+    free(s->work_layer);
+    free(s);
+}

@@ -1,0 +1,103 @@
+/* sim.h — the state of one coupled run (paper Sec. II.D: water step -> natural
+ * lengths eqna0-eqna2 -> equilibrium eqnEne -> cascade of breaks), everything a
+ * checkpoint must hold, and the time-loop API used by 'run', 'resume', 'ensemble'. */
+#ifndef DF_SIM_H
+#define DF_SIM_H
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "core/error.h"
+#include "core/params.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "fracture/fracture.h"
+#include "lattice/lattice.h"
+#include "solve/relax.h"
+#include "water/water.h"
+
+#define SIM_DIR_MAX 4096
+
+/* Everything of a run. Fields marked [ckpt] are the state a checkpoint must
+ * store (with the lattice positions + broken flags, the water model's state and
+ * the RNG); [derived] are rebuilt from those; [runtime] are not state at all. */
+struct sim {
+    df_params p;              /* [ckpt] effective parameters (compare on resume) */
+    char dir[SIM_DIR_MAX];    /* [runtime] output directory */
+
+    long step;                /* [ckpt] completed coupling steps */
+    long n_steps;             /* [derived] steps to t_end = ceil(t_end_h/dt_h) */
+    double t_h;               /* [ckpt] simulated time of the current state = sim_time_of_step(step) */
+    rng_state rng;            /* [ckpt] run.seed (used for the initial surface breaks) */
+
+    lattice *lat;             /* [ckpt: positions + broken flags] theta re-set from the water field */
+    relax_solver *solver;     /* [derived] created on lat */
+    water_model *water;       /* [ckpt: its own state] (or replayed from t = 0: it ignores cracks) */
+    water_recorder *wrec;     /* [runtime] writes water_mass.tsv / water_profiles.tsv */
+    frac_state *frac;         /* [derived] force/residual caches: frac_refresh() after restoring lat */
+
+    /* output files, their byte offsets at the last flush (sim_flush): a resume
+     * truncates each file to its checkpointed offset and appends from there */
+    FILE *f_cracks;           /* cracks.tsv */
+    FILE *f_depth;            /* depth_stats.tsv */
+    FILE *f_front;            /* front.tsv */
+    long off_cracks, off_depth, off_front; /* [ckpt] */
+
+    /* output schedule: indices of the next output (times = index * interval) */
+    long next_stats;          /* [ckpt] next depth_stats row at t = next_stats * run.stats_every_h */
+    int next_vtk;             /* [ckpt] index into p.run.vtk_times_h of the next snapshot */
+    long next_ckpt;           /* [ckpt] next checkpoint at t = next_ckpt * run.checkpoint_every_h */
+    double last_ckpt_wall;    /* [runtime] wall clock of the last checkpoint (progress_now) */
+
+    /* per-layer crack counters (layer of a spring = min(Z, Z+dZ), its upper end) */
+    int n_layers;             /* [derived] N_z + 1 */
+    long *layer_broken;       /* [ckpt] cumulative broken springs per layer (incl. initial) */
+    long *layer_broken_last;  /* [ckpt] layer_broken at the previous depth_stats row */
+    double *work_layer;       /* [runtime] N_z+1 scratch (energies) */
+
+    /* counters */
+    long n_initial;           /* [ckpt] springs broken at t = 0 */
+    long n_breaks;            /* [ckpt] springs broken by cascades */
+    long n_relax_step;        /* [ckpt] step re-equilibrations (one per step) */
+    long step_iterations;     /* [ckpt] solver iterations of the step solves */
+    long max_cascade;         /* [ckpt] largest number of breaks in one step */
+    double wall_water, wall_step_relax, wall_cascade, wall_output; /* [runtime] seconds */
+
+    progress pg;              /* [runtime] */
+    volatile sig_atomic_t *stop; /* [runtime] set by SIGINT/SIGTERM handlers (may be NULL) */
+    int quiet;                /* [runtime] 1: no progress line */
+    frac_stats frac_base;     /* [ckpt] cascade counters from before a resume (issue 5): run_stats.tsv
+                               * and checkpoints report frac_base + frac_get_stats(frac) */
+};
+
+/* Time of the end of step k: min(k*dt_h, t_end_h). */
+double sim_time_of_step(const df_params *p, long k);
+
+/* Fresh run in dir (which must exist and be prepared): writes params.ini, the
+ * t = 0 state (initial surface breaks, recorded in cracks.tsv with t_h = 0),
+ * the first depth_stats/front/water rows and the t = 0 snapshots. */
+int sim_create(const df_params *p, const char *dir, struct sim **out, df_error *e);
+
+/* Pieces of sim_create for a resume (issue 5): sim_alloc builds the objects
+ * (lattice undeformed, water at t = 0, no files open); after restoring the
+ * [ckpt] fields, sim_reopen_outputs truncates cracks.tsv, depth_stats.tsv and
+ * front.tsv to off_* and opens them for appending; then frac_refresh(s->frac). */
+int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e);
+int sim_reopen_outputs(struct sim *s, df_error *e);
+
+/* One coupling step dt including the cascade and the outputs due at its end. */
+int sim_step(struct sim *s, df_error *e);
+
+/* Steps until t_end, with checkpoints (run.checkpoint_every_h, run.checkpoint_wall_s)
+ * and the stop flag checked between steps (then: checkpoint, DF_EINTR). */
+int sim_run(struct sim *s, df_error *e);
+
+/* Flush the output files and record their offsets in off_* (before a checkpoint). */
+int sim_flush(struct sim *s, df_error *e);
+
+/* Final outputs (summary run_stats.tsv), close files. */
+int sim_finish(struct sim *s, df_error *e);
+void sim_free(struct sim *s);
+
+#endif
