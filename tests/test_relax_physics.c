@@ -106,6 +106,8 @@ int main(void)
             double h = 0.5 * (p[ax] - m[ax]);
             double ca = -(p[2] + m[2] - 2 * c[2]) / (h * h); /* centre of curvature above (z < 0) */
             curv += 0.5 * ca;
+            double tilt = (p[2] - m[2]) / (2 * h);
+            CHECK(fabs(tilt) < 1e-6, "no rigid tilt from the solver (tilt %.3g)", tilt);
             printf("linear theta: top-surface curvature along %c: %.5g\n", ax ? 'y' : 'x', ca);
         }
         double a_top = 1 + 0.2 * (th[0] - 0.5);

@@ -25,6 +25,72 @@ static int ensure(relax_solver *s, df_error *e)
     return DF_OK;
 }
 
+/* Remove the rigid-body part (translation + infinitesimal rotation about the
+ * centroid, least squares) of a Newton step dx at positions x: the energy does
+ * not see it, and without this the block could drift or tilt from one solve to
+ * the next. Per-plane partial sums added in order: thread-count independent. */
+static void remove_rigid(const struct lattice *L, const double *x, double *dx)
+{
+    double part[LAT_MAXROW][16];
+    const int sz = L->sz;
+    const size_t plane = (size_t)L->sx * L->sy;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < sz; Z++) {
+        double a[16] = {0};
+        for (size_t k = Z * plane; k < (Z + 1) * plane; k++) {
+            const double *r = x + 3 * k, *d = dx + 3 * k;
+            a[0] += 1;
+            a[1] += r[0];
+            a[2] += r[1];
+            a[3] += r[2];
+            a[4] += r[0] * r[0];
+            a[5] += r[1] * r[1];
+            a[6] += r[2] * r[2];
+            a[7] += r[0] * r[1];
+            a[8] += r[0] * r[2];
+            a[9] += r[1] * r[2];
+            a[10] += d[0];
+            a[11] += d[1];
+            a[12] += d[2];
+            a[13] += r[1] * d[2] - r[2] * d[1];
+            a[14] += r[2] * d[0] - r[0] * d[2];
+            a[15] += r[0] * d[1] - r[1] * d[0];
+        }
+        memcpy(part[Z], a, sizeof a);
+    }
+    double S[16] = {0};
+    for (int Z = 0; Z < sz; Z++)
+        for (int q = 0; q < 16; q++)
+            S[q] += part[Z][q];
+    const double n = S[0], c[3] = {S[1] / n, S[2] / n, S[3] / n}, t[3] = {S[10] / n, S[11] / n, S[12] / n};
+    /* centred second moments and torque-like moment b = sum (r - c) x dx */
+    double xx = S[4] - n * c[0] * c[0], yy = S[5] - n * c[1] * c[1], zz = S[6] - n * c[2] * c[2];
+    double xy = S[7] - n * c[0] * c[1], xz = S[8] - n * c[0] * c[2], yz = S[9] - n * c[1] * c[2];
+    double b[3] = {S[13] - (c[1] * S[12] - c[2] * S[11]), S[14] - (c[2] * S[10] - c[0] * S[12]),
+                   S[15] - (c[0] * S[11] - c[1] * S[10])};
+    double I[9] = {yy + zz, -xy, -xz, -xy, xx + zz, -yz, -xz, -yz, xx + yy};
+    double c00 = I[4] * I[8] - I[5] * I[7], c01 = I[5] * I[6] - I[3] * I[8], c02 = I[3] * I[7] - I[4] * I[6];
+    double det = I[0] * c00 + I[1] * c01 + I[2] * c02;
+    if (!(fabs(det) > 0.0) || !isfinite(det))
+        return;
+    double Iv[9] = {c00, I[2] * I[7] - I[1] * I[8], I[1] * I[5] - I[2] * I[4],
+                    c01, I[0] * I[8] - I[2] * I[6], I[2] * I[3] - I[0] * I[5],
+                    c02, I[1] * I[6] - I[0] * I[7], I[0] * I[4] - I[1] * I[3]};
+    double w[3];
+    for (int r = 0; r < 3; r++)
+        w[r] = (Iv[3 * r] * b[0] + Iv[3 * r + 1] * b[1] + Iv[3 * r + 2] * b[2]) / det;
+    const size_t nn = L->n;
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < nn; k++) {
+        const double *r = x + 3 * k;
+        double *d = dx + 3 * k;
+        double px = r[0] - c[0], py = r[1] - c[1], pz = r[2] - c[2];
+        d[0] -= t[0] + (w[1] * pz - w[2] * py);
+        d[1] -= t[1] + (w[2] * px - w[0] * pz);
+        d[2] -= t[2] + (w[0] * py - w[1] * px);
+    }
+}
+
 static int is_full(const region *R, const struct lattice *L)
 {
     return R->lo[0] == 0 && R->lo[1] == 0 && R->lo[2] == 0 && R->hi[0] == L->sx - 1 && R->hi[1] == L->sy - 1 &&
@@ -92,6 +158,7 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             region_axpby(R, 1.0, z, rz_new / rz, q);
             rz = rz_new;
         }
+        remove_rigid(L, x, dx);
         double gp = region_dot(R, g, dx);
         int ok = 0;
         double Et = E, t = 1.0;
