@@ -1,12 +1,70 @@
-/* cmd_ensemble.c — the 'ensemble' command (placeholder until implemented). */
+/* cmd_ensemble.c — `dryfrac ensemble [-c FILE] [-s K=V]... --seeds 1-7 [--sweep K=V1,..]
+ * [--jobs N] -o DIR`: seeds x sweep values of the coupled run (the paper's 7-seed
+ * averages of Figs. crack_t, crack_d), serial, N forked jobs, or MPI ranks under mpirun. */
+#include <signal.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "cli.h"
+#include "sim/ensemble.h"
+
+/* The one piece of file-scope state: a signal handler can only reach a static flag. */
+static volatile sig_atomic_t ens_stop_flag = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    ens_stop_flag = 1;
+}
+
+static int ensemble_main(const cli_opts *o, int argc, char **argv)
+{
+    df_error e;
+    df_error_clear(&e);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    int rank = 0, size = 1;
+    int mpi = ens_mpi_init(&argc, &argv, &rank, &size);
+    int rc;
+    {
+        ens_spec sp;
+        memset(&sp, 0, sizeof sp);
+        sp.base = o->params;
+        sp.n_sweep = 1;
+        if (o->n_sweep) {
+            snprintf(sp.sweep_key, sizeof sp.sweep_key, "%s", o->sweep_key);
+            sp.n_sweep = o->n_sweep;
+            for (int i = 0; i < o->n_sweep; i++)
+                snprintf(sp.sweep_values[i], sizeof sp.sweep_values[i], "%s", o->sweep_values[i]);
+        }
+        rc = ens_parse_seeds(o->seeds, &sp, &e);
+        if (!rc)
+            rc = ens_run_all(o->out_dir, &sp, o->force, o->jobs, rank, size, ens_run_member_sim,
+                             (void *)&ens_stop_flag, &ens_stop_flag, &e);
+    }
+    if (rc && rank == 0)
+        cli_report(&e);
+    ens_mpi_finalize(mpi);
+    return rc;
+}
 
 int cmd_ensemble(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "dryfrac: error: command 'ensemble' is not implemented yet\n");
-    return 1;
+    cli_opts o;
+    df_error e;
+    df_error_clear(&e);
+    int rc = cli_parse(argc, argv, "ensemble", CLI_CONFIG | CLI_OUT | CLI_SWEEP | CLI_SEEDS | CLI_JOBS, &o, &e);
+    if (rc == 1)
+        return 0;
+    if (rc)
+        return cli_report(&e);
+    if (!o.seeds) {
+        df_error_set(&e, DF_EINPUT, "ensemble: missing --seeds (e.g. --seeds 1-7)");
+        return cli_report(&e);
+    }
+    return ensemble_main(&o, argc, argv);
 }

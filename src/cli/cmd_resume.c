@@ -1,12 +1,55 @@
-/* cmd_resume.c — the 'resume' command (placeholder until implemented). */
+/* cmd_resume.c — `dryfrac resume DIR [--jobs N]`: continue a run from DIR/checkpoint.h5
+ * (outputs bit-identical to an uninterrupted run; docs/checkpoint.md), or an
+ * ensemble directory (finished members kept, the others resumed or started).
+ * Exit 0 done (or already finished), 2 bad/corrupt/mismatched checkpoint, 6 interrupted. */
+#include <signal.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "cli.h"
+#include "sim/checkpoint.h"
+#include "sim/ensemble.h"
+
+/* The one piece of file-scope state: a signal handler can only reach a static flag. */
+static volatile sig_atomic_t resume_stop_flag = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    resume_stop_flag = 1;
+}
 
 int cmd_resume(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "dryfrac: error: command 'resume' is not implemented yet\n");
-    return 1;
+    cli_opts o;
+    df_error e;
+    df_error_clear(&e);
+    int rc = cli_parse(argc, argv, "resume", CLI_POS | CLI_JOBS, &o, &e);
+    if (rc == 1)
+        return 0;
+    if (rc)
+        return cli_report(&e);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    if (ens_is_ensemble_dir(o.positional)) {
+        int rank = 0, size = 1;
+        int mpi = ens_mpi_init(&argc, &argv, &rank, &size);
+        rc = ens_run_all(o.positional, NULL, 0, o.jobs, rank, size, ens_run_member_sim, (void *)&resume_stop_flag,
+                         &resume_stop_flag, &e);
+        if (rc && rank == 0)
+            cli_report(&e);
+        ens_mpi_finalize(mpi);
+        return rc;
+    }
+    int finished = 0;
+    rc = ckpt_resume(o.positional, 0, &resume_stop_flag, &finished, &e);
+    if (rc)
+        return cli_report(&e);
+    if (finished)
+        printf("resume: the run in %s is already finished; nothing to do\n", o.positional);
+    return 0;
 }

@@ -1,10 +1,291 @@
-/* fig_ensemble.c — placeholder until the ensemble figures are implemented. */
+/* fig_ensemble.c — the paper's ensemble figures from an ensemble directory's
+ * averages (src/sim/ensemble.c): Fig. crack_t (cumulative broken springs per
+ * cross section sum_{tau<t} l(z,tau) against z at several times, one panel per
+ * sweep value), Fig. crack_d (the same at t_end, log-log, with the fitted power
+ * law and its exponent +- standard error) and the mean water mass (Fig. water_s),
+ * all with standard-error bars over the seeds. gnuplot scripts beside the PNGs. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
 #include "figures.h"
+#include "io/outdir.h"
+
+#define FIGE_MAX 64
+
+static const char *FIGE_TERM = "set terminal pngcairo enhanced size %d,%d font 'DejaVu Sans,12'\n"
+                               "set encoding utf8\nset grid\nset key box opaque\n";
+
+typedef struct fige_row {
+    char val[64];
+    double t, z, mean, sem;
+} fige_row;
+
+/* Rows of a TSV with a string first column; cols = indices of t, z, mean, sem (z < 0: absent). */
+static int fige_read(const char *path, int ct, int cz, int cm, int cs, fige_row **out, size_t *n, df_error *e)
+{
+    *out = NULL;
+    *n = 0;
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return df_error_set(e, DF_EIO, "figures: cannot read %s", path);
+    char line[4096];
+    size_t cap = 0;
+    fige_row *r = NULL;
+    int header = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || !header) {
+            header += line[0] != '#';
+            continue;
+        }
+        char *cell[16];
+        int nc = 0;
+        char *save = NULL;
+        for (char *t = strtok_r(line, "\t\n", &save); t && nc < 16; t = strtok_r(NULL, "\t\n", &save))
+            cell[nc++] = t;
+        int need = ct > cm ? ct : cm;
+        if (cs > need)
+            need = cs;
+        if (nc <= need)
+            continue;
+        if (*n + 1 > cap) {
+            cap = cap ? 2 * cap : 256;
+            fige_row *nr = realloc(r, cap * sizeof *nr);
+            if (!nr) {
+                free(r);
+                fclose(f);
+                return df_error_set(e, DF_EMEM, "figures: out of memory");
+            }
+            r = nr;
+        }
+        fige_row *x = &r[(*n)++];
+        snprintf(x->val, sizeof x->val, "%s", cell[0]);
+        x->t = atof(cell[ct]);
+        x->z = cz >= 0 ? atof(cell[cz]) : 0.0;
+        x->mean = atof(cell[cm]);
+        x->sem = atof(cell[cs]);
+    }
+    fclose(f);
+    *out = r;
+    return DF_OK;
+}
+
+/* Distinct sweep values in order of appearance. */
+static int fige_values(const fige_row *r, size_t n, char vals[][64], int max)
+{
+    int nv = 0;
+    for (size_t i = 0; i < n; i++) {
+        int k = 0;
+        while (k < nv && strcmp(vals[k], r[i].val))
+            k++;
+        if (k == nv && nv < max)
+            snprintf(vals[nv++], 64, "%s", r[i].val);
+    }
+    return nv;
+}
+
+static void fige_label(const char *key, const char *val, char *buf, size_t n)
+{
+    static const double DG[4] = {0.100, 0.050, 0.030, 0.010};
+    static const char L[4] = {'A', 'B', 'C', 'D'};
+    if (!strcmp(key, "water.d_g"))
+        for (int i = 0; i < 4; i++)
+            if (fabs(atof(val) - DG[i]) < 1e-12) {
+                snprintf(buf, n, "%c: d_g = %.3f mm", L[i], DG[i]);
+                return;
+            }
+    if (!strcmp(val, "-"))
+        snprintf(buf, n, "all members");
+    else
+        snprintf(buf, n, "%s = %s", key, val);
+}
+
+/* The sweep key from DIR/ensemble.ini ("" if none). */
+static void fige_key(const char *dir, char *key, size_t n)
+{
+    char path[4096], line[1024];
+    key[0] = '\0';
+    snprintf(path, sizeof path, "%s/ensemble.ini", dir);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, "sweep_key = ", 12)) {
+            size_t len = strcspn(line + 12, "\r\n");
+            if (len >= n)
+                len = n - 1;
+            memcpy(key, line + 12, len);
+            key[len] = '\0';
+        }
+    fclose(f);
+}
 
 int fig_ensemble(const char *dir, int *made, df_error *e)
 {
-    (void)dir;
-    (void)e;
     *made = 0;
-    return DF_OK;
+    char path[8192], fdir[4096];
+    if (outdir_path(path, sizeof path, dir, "ensemble_depth.tsv", e))
+        return DF_EINPUT;
+    if (!outdir_exists(path))
+        return DF_OK;
+    if (outdir_path(fdir, sizeof fdir, dir, "figures", e))
+        return DF_EINPUT;
+    mkdir(fdir, 0777);
+    char key[128];
+    fige_key(dir, key, sizeof key);
+    fige_row *d = NULL, *m = NULL, *fit = NULL;
+    size_t nd = 0, nm = 0, nfit = 0;
+    int rc = fige_read(path, 1, 3, 5, 6, &d, &nd, e);
+    if (rc)
+        return rc;
+    char vals[FIGE_MAX][64];
+    int nv = fige_values(d, nd, vals, FIGE_MAX);
+    /* times of the depth table */
+    double times[32];
+    int nt = 0;
+    for (size_t i = 0; i < nd && !strcmp(d[i].val, vals[0]); i++) {
+        int k = 0;
+        while (k < nt && times[k] != d[i].t)
+            k++;
+        if (k == nt && nt < 32)
+            times[nt++] = d[i].t;
+    }
+    /* data blocks: index k*nt + j = sweep value k, time j (columns z mean sem) */
+    snprintf(path, sizeof path, "%s/ensemble_depth.dat", fdir);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        free(d);
+        return df_error_set(e, DF_EIO, "figures: cannot write %s", path);
+    }
+    for (int k = 0; k < nv; k++)
+        for (int j = 0; j < nt; j++) {
+            fprintf(f, "# %s t_h=%g\n", vals[k], times[j]);
+            for (size_t i = 0; i < nd; i++)
+                if (!strcmp(d[i].val, vals[k]) && d[i].t == times[j])
+                    fprintf(f, "%.10g\t%.10g\t%.10g\n", d[i].z, d[i].mean, d[i].sem);
+            fprintf(f, "\n\n");
+        }
+    if ((rc = outdir_close(f, "ensemble_depth.dat", e)))
+        goto out;
+
+    /* crack_t: one panel per sweep value, curves at the table's times */
+    snprintf(path, sizeof path, "%s/crack_t.gp", fdir);
+    if (!(f = fopen(path, "w"))) {
+        rc = df_error_set(e, DF_EIO, "figures: cannot write %s", path);
+        goto out;
+    }
+    int cols = nv > 1 ? 2 : 1, rows = (nv + cols - 1) / cols;
+    fprintf(f, FIGE_TERM, 700 * cols, 500 * rows);
+    fprintf(f, "set output 'crack_t.png'\nset multiplot layout %d,%d title 'Fig. crack\\_t: cumulative broken springs per "
+               "cross section (mean ± s.e. over seeds)'\n",
+            rows, cols);
+    fprintf(f, "set xlabel 'z [cm]'\nset ylabel 'broken springs in the cross section'\nset key top right font ',9'\n");
+    for (int k = 0; k < nv; k++) {
+        char lab[160];
+        fige_label(key, vals[k], lab, sizeof lab);
+        fprintf(f, "set title '%s'\nplot ", lab);
+        for (int j = 0; j < nt; j++)
+            fprintf(f, "%s'ensemble_depth.dat' index %d using 1:2:3 with yerrorlines lc %d pt 7 ps 0.5 title 't = %g h'",
+                    j ? ", " : "", k * nt + j, j + 1, times[j]);
+        fprintf(f, "\n");
+    }
+    fprintf(f, "unset multiplot\n");
+    fclose(f);
+    if ((rc = fig_run_gnuplot(fdir, "crack_t", e)))
+        goto out;
+    (*made)++;
+
+    /* crack_d: final time, log-log, fitted power laws */
+    snprintf(path, sizeof path, "%s/ensemble_fit.tsv", dir);
+    if (outdir_exists(path) && (rc = fige_read(path, 1, -1, 2, 3, &fit, &nfit, e)))
+        goto out;
+    /* prefactor and range: re-read the columns 4..6 (prefactor z_min z_max) */
+    double fitA[FIGE_MAX], fitlo[FIGE_MAX], fithi[FIGE_MAX];
+    for (int k = 0; k < FIGE_MAX; k++)
+        fitA[k] = fitlo[k] = fithi[k] = NAN;
+    {
+        fige_row *tmp = NULL;
+        size_t nn = 0;
+        if (outdir_exists(path) && !fige_read(path, 4, 5, 6, 6, &tmp, &nn, NULL)) {
+            for (size_t i = 0; i < nn && i < FIGE_MAX; i++) {
+                fitA[i] = tmp[i].t;
+                fitlo[i] = tmp[i].z;
+                fithi[i] = tmp[i].mean;
+            }
+        }
+        free(tmp);
+    }
+    snprintf(path, sizeof path, "%s/crack_d.gp", fdir);
+    if (!(f = fopen(path, "w"))) {
+        rc = df_error_set(e, DF_EIO, "figures: cannot write %s", path);
+        goto out;
+    }
+    fprintf(f, FIGE_TERM, 900, 650);
+    fprintf(f, "set output 'crack_d.png'\nset logscale xy\nset format y '10^{%%L}'\n"
+               "set xlabel 'z [cm]'\nset ylabel 'broken springs in the cross section at t = %g h'\n"
+               "set title 'Fig. crack\\_d: mean ± s.e. over seeds; lines: least-squares power law'\n",
+            times[nt - 1]);
+    fprintf(f, "plot ");
+    for (int k = 0; k < nv; k++) {
+        char lab[160];
+        fige_label(key, vals[k], lab, sizeof lab);
+        fprintf(f, "%s'ensemble_depth.dat' index %d using ($1>0 && $2>0 ? $1 : 1/0):2:3 with yerrorbars lc %d pt 7 "
+                   "title '%s'",
+                k ? ", \\\n     " : "", k * nt + nt - 1, k + 1, lab);
+        if ((size_t)k < nfit && isfinite(fit[k].mean) && isfinite(fitA[k]))
+            fprintf(f, ", \\\n     (x >= %.6g && x <= %.6g) ? %.6g * x**(%.6g) : 1/0 with lines lc %d dt 2 lw 2 title "
+                       "'  exponent %.2f ± %.2f'",
+                    fitlo[k], fithi[k], fitA[k], fit[k].mean, k + 1, fit[k].mean, fit[k].sem);
+    }
+    fprintf(f, "\n");
+    fclose(f);
+    if ((rc = fig_run_gnuplot(fdir, "crack_d", e)))
+        goto out;
+    (*made)++;
+
+    /* water mass */
+    snprintf(path, sizeof path, "%s/ensemble_mass.tsv", dir);
+    if (outdir_exists(path)) {
+        if ((rc = fige_read(path, 1, -1, 3, 4, &m, &nm, e)))
+            goto out;
+        snprintf(path, sizeof path, "%s/ensemble_mass.dat", fdir);
+        if (!(f = fopen(path, "w"))) {
+            rc = df_error_set(e, DF_EIO, "figures: cannot write %s", path);
+            goto out;
+        }
+        for (int k = 0; k < nv; k++) {
+            for (size_t i = 0; i < nm; i++)
+                if (!strcmp(m[i].val, vals[k]))
+                    fprintf(f, "%.10g\t%.17g\t%.6g\n", m[i].t, m[i].mean, m[i].sem);
+            fprintf(f, "\n\n");
+        }
+        if ((rc = outdir_close(f, "ensemble_mass.dat", e)))
+            goto out;
+        snprintf(path, sizeof path, "%s/ensemble_water_s.gp", fdir);
+        if (!(f = fopen(path, "w"))) {
+            rc = df_error_set(e, DF_EIO, "figures: cannot write %s", path);
+            goto out;
+        }
+        fprintf(f, FIGE_TERM, 900, 650);
+        fprintf(f, "set output 'ensemble_water_s.png'\nset xlabel 't [h]'\nset ylabel 'normalised water mass'\n"
+                   "set title 'Fig. water\\_s (ensemble mean ± s.e.; the water field ignores cracks)'\nplot ");
+        for (int k = 0; k < nv; k++) {
+            char lab[160];
+            fige_label(key, vals[k], lab, sizeof lab);
+            fprintf(f, "%s'ensemble_mass.dat' index %d using 1:2:3 with yerrorlines lc %d pt 0 title '%s'",
+                    k ? ", " : "", k, k + 1, lab);
+        }
+        fprintf(f, "\n");
+        fclose(f);
+        if ((rc = fig_run_gnuplot(fdir, "ensemble_water_s", e)))
+            goto out;
+        (*made)++;
+    }
+out:
+    free(d);
+    free(m);
+    free(fit);
+    return rc;
 }

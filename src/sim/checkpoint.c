@@ -13,8 +13,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include "core/params.h"
 #include "io/h5.h"
+#include "io/outdir.h"
+#include "sim/sim.h"
 
 void ckpt_data_init(ckpt_data *d)
 {
@@ -490,12 +494,295 @@ out:
     return rc;
 }
 
-/* ---- the time loop's entry ------------------------------------------- */
+/* ---- the time loop's entry and the resume ------------------------------ */
+
+static char *params_text(const df_params *p, df_error *e)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&buf, &len);
+    if (!m) {
+        df_error_set(e, DF_EMEM, "checkpoint: cannot format the parameters");
+        return NULL;
+    }
+    params_write(p, m);
+    if (fclose(m)) {
+        free(buf);
+        df_error_set(e, DF_EMEM, "checkpoint: cannot format the parameters");
+        return NULL;
+    }
+    return buf;
+}
+
+/* Counters of struct sim stored under /counters (name, field). */
+#define SIM_COUNTERS(X)                                                                                   \
+    X(n_initial) X(n_breaks) X(n_relax_step) X(step_iterations) X(max_cascade) X(next_stats) X(next_ckpt) \
+    X(next_vtk)
 
 int ckpt_write(const struct sim *s, df_error *e)
 {
-    /* filled in when src/sim/sim.h lands (needs the run state) */
-    (void)s;
-    (void)e;
+    ckpt_data d;
+    ckpt_data_init(&d);
+    int rc = DF_OK;
+    const df_params *p = &s->p;
+    if (!(d.params_ini = params_text(p, e)))
+        return DF_EMEM;
+    d.step = s->step;
+    d.t_h = s->t_h;
+    memcpy(d.rng, s->rng.s, sizeof d.rng);
+    d.finished = s->step >= s->n_steps;
+    d.water_t_h = water_time_h(s->water);
+    d.n_theta = (size_t)p->lattice.N_z + 1;
+    d.n_nodes = lattice_n_nodes(s->lat);
+    d.n_slots = lattice_n_slots(s->lat);
+    /* borrow the big arrays (not copied; cleared before ckpt_data_free) */
+    d.theta_L = (double *)water_theta_nodes(s->water);
+    d.positions = (double *)lattice_positions_const(s->lat);
+    d.broken = (uint8_t *)lattice_broken_flags(s->lat);
+    double *lb = malloc(2 * (size_t)s->n_layers * sizeof *lb);
+    if (!lb) {
+        rc = df_error_set(e, DF_EMEM, "checkpoint: out of memory");
+        goto out;
+    }
+    for (int i = 0; i < s->n_layers; i++) {
+        lb[i] = (double)s->layer_broken[i];
+        lb[s->n_layers + i] = (double)s->layer_broken_last[i];
+    }
+#define ADD_COUNTER(f) || (rc = ckpt_add_counter(&d, #f, (int64_t)s->f, e))
+    if ((rc = ckpt_add_cursor(&d, "cracks.tsv", s->off_cracks, e)) ||
+        (rc = ckpt_add_cursor(&d, "depth_stats.tsv", s->off_depth, e)) ||
+        (rc = ckpt_add_cursor(&d, "front.tsv", s->off_front, e)) SIM_COUNTERS(ADD_COUNTER) ||
+        (rc = ckpt_add_time(&d, "next_stats_h", (double)s->next_stats * p->run.stats_every_h, e)) ||
+        (rc = ckpt_add_time(&d, "next_ckpt_h", (double)s->next_ckpt * p->run.checkpoint_every_h, e)) ||
+        (rc = ckpt_add_time(&d, "next_vtk_h",
+                            s->next_vtk < p->run.n_vtk_times ? p->run.vtk_times_h[s->next_vtk] : -1.0, e)) ||
+        (rc = ckpt_add_array(&d, "layer_broken", lb, (size_t)s->n_layers, e)) ||
+        (rc = ckpt_add_array(&d, "layer_broken_last", lb + s->n_layers, (size_t)s->n_layers, e)))
+        goto out;
+#undef ADD_COUNTER
+    {
+        const frac_stats *fs = frac_get_stats(s->frac), *fb = &s->frac_base;
+        if ((rc = ckpt_add_counter(&d, "frac_breaks", fb->breaks + fs->breaks, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_relax_box", fb->relax_box + fs->relax_box, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_relax_global", fb->relax_global + fs->relax_global, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_window_grows", fb->window_grows + fs->window_grows, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_iterations", fb->iterations + fs->iterations, e)))
+            goto out;
+    }
+    rc = ckpt_file_write(s->dir, &d, e);
+out:
+    free(lb);
+    d.theta_L = NULL;
+    d.positions = NULL;
+    d.broken = NULL;
+    ckpt_data_free(&d);
+    return rc;
+}
+
+/* Parameters from an INI text (through a private temporary file). */
+static int params_from_text(const char *text, df_params *p, df_error *e)
+{
+    char tmpl[] = "/tmp/dryfrac_ckpt_params_XXXXXX";
+    int fd = mkstemp(tmpl);
+    if (fd < 0)
+        return df_error_set(e, DF_EIO, "resume: cannot create a temporary file: %s", strerror(errno));
+    size_t n = strlen(text);
+    ssize_t w = write(fd, text, n);
+    close(fd);
+    int rc = DF_OK;
+    df_error sub;
+    df_error_clear(&sub);
+    params_default(p);
+    if (w != (ssize_t)n)
+        rc = df_error_set(e, DF_EIO, "resume: cannot write a temporary file");
+    else if (params_load_file(p, tmpl, &sub) || params_validate(p, &sub))
+        rc = df_error_set(e, DF_EINPUT, "checkpoint parameters do not load: %s", sub.msg);
+    unlink(tmpl);
+    return rc;
+}
+
+static long file_bytes(const char *dir, const char *name)
+{
+    char p[4096];
+    struct stat st;
+    if (outdir_path(p, sizeof p, dir, name, NULL) || stat(p, &st))
+        return -1;
+    return (long)st.st_size;
+}
+
+/* Water replay from t = 0 to step k in the run's own step sequence; rec may be NULL. */
+static int water_replay(water_model *w, water_recorder *rec, const df_params *p, long k, df_error *e)
+{
+    int rc = rec ? water_recorder_step(rec, w, e) : DF_OK;
+    for (long j = 1; j <= k && !rc; j++) {
+        rc = water_advance(w, sim_time_of_step(p, j), e);
+        if (!rc && rec)
+            rc = water_recorder_step(rec, w, e);
+    }
+    return rc;
+}
+
+int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, df_error *e)
+{
+    char path[4096];
+    df_params p_ini;
+    int rc = outdir_path(path, sizeof path, dir, "params.ini", e);
+    if (rc)
+        return rc;
+    if (!outdir_exists(dir))
+        return df_error_set(e, DF_EINPUT, "resume: '%s' does not exist", dir);
+    if (!outdir_exists(path))
+        return df_error_set(e, DF_EINPUT, "resume: '%s' is not a dryfrac run directory (no params.ini)", dir);
+    params_default(&p_ini);
+    df_error sub;
+    df_error_clear(&sub);
+    if (params_load_file(&p_ini, path, &sub) || params_validate(&p_ini, &sub))
+        return df_error_set(e, DF_EINPUT, "resume: %s", sub.msg);
+    if ((rc = outdir_path(path, sizeof path, dir, CKPT_FILE, e)))
+        return rc;
+    if (!outdir_exists(path))
+        return df_error_set(e, DF_EINPUT,
+                            "resume: '%s' has no checkpoint (killed before the first one?): start it again with "
+                            "dryfrac run -c %s/params.ini -o %s --force",
+                            dir, dir, dir);
+    if ((rc = ckpt_file_read(path, d, e)))
+        return rc == DF_EINPUT ? rc : DF_EINPUT;
+    if ((rc = params_from_text(d->params_ini, p, e)))
+        goto fail;
+    df_params a = p_ini, b = *p;
+    a.run.threads = b.run.threads = 0; /* the outputs do not depend on the thread count */
+    df_error_clear(&sub);
+    if (params_compare(&a, &b, &sub)) {
+        rc = df_error_set(e, DF_EINPUT, "resume: %s/params.ini differs from the checkpoint's parameters (%s)", dir,
+                          sub.msg);
+        goto fail;
+    }
+    p->run.threads = p_ini.run.threads;
+    size_t nn = (size_t)(p->lattice.N_x + 1) * (size_t)(p->lattice.N_y + 1) * (size_t)(p->lattice.N_z + 1);
+    if (d->n_theta != (size_t)p->lattice.N_z + 1 || d->n_nodes != nn || d->n_slots != 9 * nn) {
+        rc = df_error_set(e, DF_EINPUT, "resume: checkpoint arrays do not fit the %dx%dx%d lattice of its parameters",
+                          p->lattice.N_x, p->lattice.N_y, p->lattice.N_z);
+        goto fail;
+    }
+    const char *need[] = {"cracks.tsv", "depth_stats.tsv", "front.tsv"};
+    for (int i = 0; i < 3; i++) {
+        int64_t off = 0;
+        if ((rc = ckpt_get_cursor(d, need[i], &off, e)))
+            goto fail;
+        long have = file_bytes(dir, need[i]);
+        if (have < off) {
+            rc = df_error_set(e, DF_EINPUT,
+                              "resume: %s/%s has %ld bytes, fewer than the %lld the checkpoint recorded (modified "
+                              "or lost?)",
+                              dir, need[i], have, (long long)off);
+            goto fail;
+        }
+    }
+    const ckpt_array *a1 = ckpt_get_array(d, "layer_broken"), *a2 = ckpt_get_array(d, "layer_broken_last");
+    if (!a1 || !a2 || a1->n != d->n_theta || a2->n != d->n_theta) {
+        rc = df_error_set(e, DF_EINPUT, "resume: checkpoint lacks the per-layer crack counters");
+        goto fail;
+    }
+    int64_t v = 0;
+#define CHECK_COUNTER(f) || (rc = ckpt_get_counter(d, #f, &v, e))
+    if (0 SIM_COUNTERS(CHECK_COUNTER))
+        goto fail;
+#undef CHECK_COUNTER
     return DF_OK;
+fail:
+    ckpt_data_free(d);
+    return rc;
+}
+
+int ckpt_resume(const char *dir, int quiet, volatile sig_atomic_t *stop, int *finished, df_error *e)
+{
+    ckpt_data d;
+    df_params p;
+    *finished = 0;
+    int rc = ckpt_load_check(dir, &d, &p, e);
+    if (rc)
+        return rc;
+    if (d.finished) {
+        *finished = 1;
+        ckpt_data_free(&d);
+        return DF_OK;
+    }
+    struct sim *s = NULL;
+    water_model *wv = NULL;
+    /* 1. replay the water field (it ignores the cracks) and compare bit for bit,
+     *    before anything in dir is touched */
+    if ((rc = water_create(&p, &wv, e)) || (rc = water_replay(wv, NULL, &p, (long)d.step, e)))
+        goto out;
+    if (memcmp(water_theta_nodes(wv), d.theta_L, d.n_theta * sizeof(double)) ||
+        water_time_h(wv) != d.water_t_h) {
+        rc = df_error_set(e, DF_EINPUT,
+                          "resume: the water field replayed to t = %g h differs from the checkpoint's (another "
+                          "build or machine?); cannot continue bit for bit",
+                          d.t_h);
+        goto out;
+    }
+    water_free(wv);
+    wv = NULL;
+    /* 2. rebuild the run: objects, state, outputs truncated to the checkpoint */
+    if ((rc = sim_alloc(&p, dir, &s, e)))
+        goto out;
+    s->quiet = quiet;
+    s->stop = stop;
+    s->step = (long)d.step;
+    s->t_h = d.t_h;
+    memcpy(s->rng.s, d.rng, sizeof d.rng);
+    int64_t v = 0;
+#define GET_COUNTER(f)                    \
+    ckpt_get_counter(&d, #f, &v, NULL); \
+    s->f = (__typeof__(s->f))v;
+    SIM_COUNTERS(GET_COUNTER)
+#undef GET_COUNTER
+    /* cascade counters so far (reported in run_stats.tsv as base + new) */
+    if (!ckpt_get_counter(&d, "frac_breaks", &v, NULL))
+        s->frac_base.breaks = (long)v;
+    if (!ckpt_get_counter(&d, "frac_relax_box", &v, NULL))
+        s->frac_base.relax_box = (long)v;
+    if (!ckpt_get_counter(&d, "frac_relax_global", &v, NULL))
+        s->frac_base.relax_global = (long)v;
+    if (!ckpt_get_counter(&d, "frac_window_grows", &v, NULL))
+        s->frac_base.window_grows = (long)v;
+    if (!ckpt_get_counter(&d, "frac_iterations", &v, NULL))
+        s->frac_base.iterations = (long)v;
+    int64_t off = 0;
+    ckpt_get_cursor(&d, "cracks.tsv", &off, NULL);
+    s->off_cracks = (long)off;
+    ckpt_get_cursor(&d, "depth_stats.tsv", &off, NULL);
+    s->off_depth = (long)off;
+    ckpt_get_cursor(&d, "front.tsv", &off, NULL);
+    s->off_front = (long)off;
+    const ckpt_array *a1 = ckpt_get_array(&d, "layer_broken"), *a2 = ckpt_get_array(&d, "layer_broken_last");
+    for (int i = 0; i < s->n_layers; i++) {
+        s->layer_broken[i] = (long)a1->v[i];
+        s->layer_broken_last[i] = (long)a2->v[i];
+    }
+    memcpy(lattice_positions(s->lat), d.positions, 3 * d.n_nodes * sizeof(double));
+    if ((rc = lattice_set_broken_flags(s->lat, d.broken, d.n_slots))) {
+        rc = df_error_set(e, DF_EINPUT, "resume: the checkpoint's broken flags do not fit the lattice");
+        goto out;
+    }
+    /* from here on dir is modified: outputs back to the checkpoint's byte offsets,
+     * water files regenerated by the replay */
+    if ((rc = sim_reopen_outputs(s, e)) || (rc = water_recorder_create(dir, &p, &s->wrec, e)) ||
+        (rc = water_replay(s->water, s->wrec, &p, s->step, e)))
+        goto out;
+    lattice_set_theta(s->lat, water_theta_nodes(s->water), p.water.theta_S, p.elastic.kappa);
+    frac_refresh(s->frac);
+    ckpt_data_free(&d);
+    progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0);
+    /* 3. continue */
+    rc = sim_run(s, e);
+    if (!rc)
+        rc = sim_finish(s, e);
+    else if (rc == DF_EINTR)
+        sim_flush(s, NULL);
+out:
+    ckpt_data_free(&d);
+    water_free(wv);
+    sim_free(s);
+    return rc;
 }

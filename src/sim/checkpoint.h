@@ -7,10 +7,12 @@
 #ifndef DF_CHECKPOINT_H
 #define DF_CHECKPOINT_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "core/error.h"
+#include "core/params.h"
 
 #define CKPT_FORMAT "dryfrac-checkpoint"
 #define CKPT_FORMAT_VERSION 1
@@ -96,5 +98,19 @@ int ckpt_file_read(const char *path, ckpt_data *d, df_error *e);
 
 /* Write DIR/checkpoint.h5 for the run's current state (between steps). */
 int ckpt_write(const struct sim *s, df_error *e);
+
+
+/* Read DIR/checkpoint.h5 and check it against DIR/params.ini (params_compare,
+ * run.threads excepted), the lattice size and the output files' sizes. Touches
+ * nothing. On success d and p (the checkpoint's parameters, threads from params.ini)
+ * are filled; every failure is DF_EINPUT with one line. */
+int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, df_error *e);
+
+/* `dryfrac resume DIR`: ckpt_load_check, water replay from t = 0 compared bit
+ * for bit with the stored theta_L, then the run state restored, cracks.tsv /
+ * depth_stats.tsv / front.tsv truncated to the checkpointed offsets, water files
+ * regenerated, and the time loop continued to t_end (sim_run + sim_finish).
+ * A finished run: *finished = 1, DF_OK, nothing done. quiet: no progress line. */
+int ckpt_resume(const char *dir, int quiet, volatile sig_atomic_t *stop, int *finished, df_error *e);
 
 #endif

@@ -1,0 +1,865 @@
+/* ensemble.c — ensembles of coupled runs (see ensemble.h): member layout and
+ * resumability, serial / forked / MPI (rank 0 hands out member indices) scheduling,
+ * and the seed averages behind the paper's Figs. crack_t, crack_d and water_s
+ * (cumulative broken springs per cross section sum_{tau<t} l(z,tau); mass_norm). */
+#define _DEFAULT_SOURCE
+#include "ensemble.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <mpi.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "io/outdir.h"
+#include "sim/checkpoint.h"
+#include "sim/sim.h"
+
+/* ---- specification ------------------------------------------------------ */
+
+static int parse_u64(const char *s, const char *end, uint64_t *v)
+{
+    if (s == end)
+        return -1;
+    uint64_t x = 0;
+    for (const char *p = s; p < end; p++) {
+        if (*p < '0' || *p > '9')
+            return -1;
+        unsigned d = (unsigned)(*p - '0');
+        if (x > (UINT64_MAX - d) / 10)
+            return -1;
+        x = x * 10 + d;
+    }
+    *v = x;
+    return 0;
+}
+
+int ens_parse_seeds(const char *s, ens_spec *sp, df_error *e)
+{
+    sp->n_seeds = 0;
+    if (!s || !*s)
+        return df_error_set(e, DF_EINPUT, "--seeds: missing list (e.g. --seeds 1-7 or --seeds 1,3,5)");
+    const char *p = s;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        const char *end = comma ? comma : p + strlen(p);
+        const char *dash = memchr(p, '-', (size_t)(end - p));
+        uint64_t a, b;
+        if (dash ? (parse_u64(p, dash, &a) || parse_u64(dash + 1, end, &b) || b < a)
+                 : (parse_u64(p, end, &a) || ((b = a), 0)))
+            return df_error_set(e, DF_EINPUT,
+                                "--seeds '%s': expected non-negative integers as A-B (A <= B) or A,B,C", s);
+        for (uint64_t v = a;; v++) {
+            for (int i = 0; i < sp->n_seeds; i++)
+                if (sp->seeds[i] == v)
+                    return df_error_set(e, DF_EINPUT, "--seeds '%s': seed %" PRIu64 " given twice", s, v);
+            if (sp->n_seeds >= ENS_MAX_SEEDS)
+                return df_error_set(e, DF_EINPUT, "--seeds '%s': at most %d seeds", s, ENS_MAX_SEEDS);
+            sp->seeds[sp->n_seeds++] = v;
+            if (v == b)
+                break;
+        }
+        p = comma ? comma + 1 : end;
+        if (comma && !*p)
+            return df_error_set(e, DF_EINPUT, "--seeds '%s': trailing comma", s);
+    }
+    return DF_OK;
+}
+
+int ens_n_members(const ens_spec *sp) { return sp->n_sweep * sp->n_seeds; }
+
+int ens_member(const ens_spec *sp, int i, df_params *p, char *subdir, size_t n, df_error *e)
+{
+    if (i < 0 || i >= ens_n_members(sp))
+        return df_error_set(e, DF_EINPUT, "ensemble member %d out of range", i);
+    int k = i / sp->n_seeds, s = i % sp->n_seeds;
+    *p = sp->base;
+    int len;
+    if (sp->sweep_key[0]) {
+        char assign[256];
+        snprintf(assign, sizeof assign, "%s=%s", sp->sweep_key, sp->sweep_values[k]);
+        int rc = params_set(p, assign, e);
+        if (rc)
+            return rc;
+        len = snprintf(subdir, n, "%s=%s/seed=%" PRIu64, sp->sweep_key, sp->sweep_values[k], sp->seeds[s]);
+    } else {
+        len = snprintf(subdir, n, "seed=%" PRIu64, sp->seeds[s]);
+    }
+    if (len < 0 || (size_t)len >= n)
+        return df_error_set(e, DF_EINPUT, "ensemble member path too long");
+    p->run.seed = sp->seeds[s];
+    return params_validate(p, e);
+}
+
+int ens_write_spec(const char *dir, const ens_spec *sp, df_error *e)
+{
+    int rc = outdir_write_params(dir, &sp->base, e);
+    if (rc)
+        return rc;
+    FILE *f = outdir_open(dir, ENS_SPEC_FILE, "w", e);
+    if (!f)
+        return e ? e->code : DF_EIO;
+    fprintf(f, "# dryfrac %s ensemble: base parameters in params.ini; members in <sweep_key>=<value>/seed=<n>/\n",
+            DF_VERSION);
+    fprintf(f, "sweep_key = %s\nsweep_values = ", sp->sweep_key);
+    for (int i = 0; i < sp->n_sweep && sp->sweep_key[0]; i++)
+        fprintf(f, "%s%s", i ? "," : "", sp->sweep_values[i]);
+    fprintf(f, "\nseeds = ");
+    for (int i = 0; i < sp->n_seeds; i++)
+        fprintf(f, "%s%" PRIu64, i ? "," : "", sp->seeds[i]);
+    fprintf(f, "\n");
+    return outdir_close(f, ENS_SPEC_FILE, e);
+}
+
+int ens_is_ensemble_dir(const char *dir)
+{
+    char p[4096];
+    if (outdir_path(p, sizeof p, dir, ENS_SPEC_FILE, NULL))
+        return 0;
+    return outdir_exists(p);
+}
+
+int ens_read_spec(const char *dir, ens_spec *sp, df_error *e)
+{
+    memset(sp, 0, sizeof *sp);
+    params_default(&sp->base);
+    char path[4096];
+    int rc = outdir_path(path, sizeof path, dir, "params.ini", e);
+    if (rc || (rc = params_load_file(&sp->base, path, e)) || (rc = params_validate(&sp->base, e)))
+        return rc;
+    if ((rc = outdir_path(path, sizeof path, dir, ENS_SPEC_FILE, e)))
+        return rc;
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return df_error_set(e, DF_EINPUT, "cannot read '%s': %s", path, strerror(errno));
+    char line[65536];
+    int have_seeds = 0;
+    sp->n_sweep = 1;
+    while (fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (!line[0] || line[0] == '#')
+            continue;
+        char *eq = strstr(line, " = ");
+        if (!eq) {
+            fclose(f);
+            return df_error_set(e, DF_EINPUT, "%s: malformed line '%s'", path, line);
+        }
+        *eq = '\0';
+        const char *val = eq + 3;
+        if (!strcmp(line, "sweep_key")) {
+            snprintf(sp->sweep_key, sizeof sp->sweep_key, "%s", val);
+        } else if (!strcmp(line, "sweep_values")) {
+            char buf[65536];
+            snprintf(buf, sizeof buf, "%s", val);
+            sp->n_sweep = 0;
+            char *save = NULL;
+            for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+                if (sp->n_sweep >= ENS_MAX_SWEEP) {
+                    fclose(f);
+                    return df_error_set(e, DF_EINPUT, "%s: too many sweep values", path);
+                }
+                snprintf(sp->sweep_values[sp->n_sweep++], sizeof sp->sweep_values[0], "%s", t);
+            }
+            if (!sp->n_sweep)
+                sp->n_sweep = 1;
+        } else if (!strcmp(line, "seeds")) {
+            if ((rc = ens_parse_seeds(val, sp, e))) {
+                fclose(f);
+                return rc;
+            }
+            have_seeds = 1;
+        } else {
+            fclose(f);
+            return df_error_set(e, DF_EINPUT, "%s: unknown key '%s'", path, line);
+        }
+    }
+    fclose(f);
+    if (!have_seeds)
+        return df_error_set(e, DF_EINPUT, "%s: no seeds", path);
+    if (!sp->sweep_key[0])
+        sp->n_sweep = 1;
+    return DF_OK;
+}
+
+int ens_spec_compare(const ens_spec *a, const ens_spec *b, df_error *e)
+{
+    if (strcmp(a->sweep_key, b->sweep_key))
+        return df_error_set(e, DF_EINPUT, "the ensemble was made with --sweep key '%s', not '%s'", a->sweep_key,
+                            b->sweep_key);
+    if (a->sweep_key[0]) {
+        if (a->n_sweep != b->n_sweep)
+            return df_error_set(e, DF_EINPUT, "the ensemble has %d sweep values, this command %d", a->n_sweep,
+                                b->n_sweep);
+        for (int i = 0; i < a->n_sweep; i++)
+            if (strcmp(a->sweep_values[i], b->sweep_values[i]))
+                return df_error_set(e, DF_EINPUT, "sweep value %d: ensemble has '%s', this command '%s'", i + 1,
+                                    a->sweep_values[i], b->sweep_values[i]);
+    }
+    if (a->n_seeds != b->n_seeds || memcmp(a->seeds, b->seeds, (size_t)a->n_seeds * sizeof a->seeds[0]))
+        return df_error_set(e, DF_EINPUT, "the ensemble was made with other --seeds");
+    df_params pa = a->base, pb = b->base;
+    pa.run.threads = pb.run.threads = 0; /* results do not depend on the thread count */
+    df_error sub;
+    df_error_clear(&sub);
+    if (params_compare(&pa, &pb, &sub))
+        return df_error_set(e, DF_EINPUT, "parameters differ from the ensemble's params.ini: %s", sub.msg);
+    return DF_OK;
+}
+
+ens_state ens_member_state(const char *member_dir)
+{
+    char p[4096];
+    if (outdir_path(p, sizeof p, member_dir, CKPT_FILE, NULL) || !outdir_exists(p))
+        return ENS_NEW;
+    ckpt_data d;
+    df_error e;
+    df_error_clear(&e);
+    if (ckpt_file_read(p, &d, &e))
+        return ENS_RESUME; /* the resume reports what is wrong with it */
+    ens_state s = d.finished ? ENS_DONE : ENS_RESUME;
+    ckpt_data_free(&d);
+    return s;
+}
+
+/* ---- scheduling --------------------------------------------------------- */
+
+static double wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static long count_rows(const char *dir, const char *name)
+{
+    char p[4096];
+    if (outdir_path(p, sizeof p, dir, name, NULL))
+        return -1;
+    FILE *f = fopen(p, "r");
+    if (!f)
+        return -1;
+    long n = 0;
+    int c, first = 1, at_start = 1, header = 0;
+    while ((c = fgetc(f)) != EOF) {
+        if (at_start) {
+            header = c == '#' || (first && (c < '0' || c > '9') && c != '-');
+            at_start = 0;
+        }
+        if (c == '\n') {
+            n += !header;
+            at_start = 1;
+            first = 0;
+        }
+    }
+    fclose(f);
+    return n;
+}
+
+/* Run member i in this process: decides fresh / resume / keep, prints the summary line. */
+static int run_member(const char *dir, const ens_spec *sp, int i, int rank, ens_run_fn fn, void *ctx, df_error *e)
+{
+    df_params p;
+    char sub[2048], mdir[4096];
+    int rc = ens_member(sp, i, &p, sub, sizeof sub, e);
+    if (rc)
+        return rc;
+    if (snprintf(mdir, sizeof mdir, "%s/%s", dir, sub) >= (int)sizeof mdir)
+        return df_error_set(e, DF_EINPUT, "path too long: %s/%s", dir, sub);
+    double t0 = wall_now();
+    ens_state st = ens_member_state(mdir);
+    const char *what = "kept (finished before)";
+    if (st == ENS_NEW) {
+        if ((rc = outdir_prepare(mdir, 1, e)))
+            return rc;
+        rc = fn(ctx, &p, mdir, 0, e);
+        what = "finished";
+    } else if (st == ENS_RESUME) {
+        rc = fn(ctx, &p, mdir, 1, e);
+        what = "resumed and finished";
+    }
+    if (rc) {
+        printf("ensemble: member %d/%d %s: FAILED (status %d, rank %d): %s\n", i + 1, ens_n_members(sp), sub, rc, rank,
+               e ? e->msg : "");
+    } else {
+        printf("ensemble: member %d/%d %s: %s, %ld breaks, %.1f s (rank %d)\n", i + 1, ens_n_members(sp), sub, what,
+               count_rows(mdir, "cracks.tsv"), wall_now() - t0, rank);
+    }
+    fflush(stdout);
+    return rc;
+}
+
+/* A forked child that runs member i and exits with its status. */
+static pid_t spawn_member(const char *dir, const ens_spec *sp, int i, int rank, ens_run_fn fn, void *ctx)
+{
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid == 0) {
+        df_error e;
+        df_error_clear(&e);
+        int rc = run_member(dir, sp, i, rank, fn, ctx, &e);
+        if (rc)
+            fprintf(stderr, "dryfrac: error: %s\n", e.msg);
+        fflush(stdout);
+        fflush(stderr);
+        _exit(rc > 255 ? 1 : rc);
+    }
+    return pid;
+}
+
+enum { TAG_REQ = 11, TAG_ASSIGN = 12 };
+
+static void sleep_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int size, ens_run_fn fn, void *ctx,
+                volatile sig_atomic_t *stop, df_error *e)
+{
+    int n = ens_n_members(sp);
+    if (jobs < 1)
+        jobs = 1;
+    if (size > 1 && rank > 0) {
+        /* worker: ask rank 0 for members until it says stop */
+        int msg[2] = {-1, 0}, first_rc = 0;
+        for (;;) {
+            MPI_Send(msg, 2, MPI_INT, 0, TAG_REQ, MPI_COMM_WORLD);
+            int idx;
+            MPI_Recv(&idx, 1, MPI_INT, 0, TAG_ASSIGN, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            if (idx < 0)
+                break;
+            df_error me;
+            df_error_clear(&me);
+            int rc = run_member(dir, sp, idx, rank, fn, ctx, &me);
+            if (rc) {
+                fprintf(stderr, "dryfrac: error: %s\n", me.msg);
+                if (!first_rc) {
+                    first_rc = rc;
+                    if (e)
+                        *e = me;
+                }
+            }
+            msg[0] = idx;
+            msg[1] = rc;
+        }
+        return first_rc;
+    }
+    if (size == 1 && jobs == 1) {
+        int first_rc = 0;
+        for (int i = 0; i < n; i++) {
+            df_error me;
+            df_error_clear(&me);
+            int rc = run_member(dir, sp, i, rank, fn, ctx, &me);
+            if (rc && !first_rc) {
+                first_rc = rc;
+                if (e)
+                    *e = me;
+            }
+            if (rc == DF_EINTR || (stop && *stop))
+                break; /* interrupted: the member checkpointed; stop here */
+        }
+        return first_rc;
+    }
+    /* master: local forked children (jobs) + remote ranks on request */
+    pid_t *pids = calloc((size_t)jobs, sizeof *pids);
+    int *pidx = calloc((size_t)jobs, sizeof *pidx);
+    if (!pids || !pidx) {
+        free(pids);
+        free(pidx);
+        return df_error_set(e, DF_EMEM, "out of memory");
+    }
+    int next = 0, done = 0, running = 0, stopped = 0, first_rc = 0, first_idx = -1, interrupted = 0, forwarded = 0;
+    while (done < n || stopped < size - 1 || running > 0) {
+        int progress = 0;
+        if (stop && *stop && !forwarded) {
+            /* SIGINT/SIGTERM reached this process: pass it to the children, start nothing new */
+            interrupted = forwarded = 1;
+            for (int s = 0; s < jobs; s++)
+                if (pids[s] > 0)
+                    kill(pids[s], SIGTERM);
+        }
+        while (!interrupted && running < jobs && next < n) {
+            int slot = 0;
+            while (pids[slot])
+                slot++;
+            pid_t pid = spawn_member(dir, sp, next, rank, fn, ctx);
+            if (pid < 0) {
+                first_rc = first_rc ? first_rc : df_error_set(e, DF_EIO, "fork: %s", strerror(errno));
+                interrupted = 1;
+                break;
+            }
+            pids[slot] = pid;
+            pidx[slot] = next++;
+            running++;
+            progress = 1;
+        }
+        if (size > 1) {
+            int flag = 0;
+            MPI_Status stt;
+            MPI_Iprobe(MPI_ANY_SOURCE, TAG_REQ, MPI_COMM_WORLD, &flag, &stt);
+            if (flag) {
+                int msg[2];
+                MPI_Recv(msg, 2, MPI_INT, stt.MPI_SOURCE, TAG_REQ, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+                if (msg[0] >= 0) {
+                    done++;
+                    if (msg[1] && !first_rc) {
+                        first_rc = msg[1];
+                        first_idx = msg[0];
+                    }
+                    if (msg[1] == DF_EINTR)
+                        interrupted = 1;
+                }
+                int idx = (!interrupted && next < n) ? next++ : -1;
+                if (idx < 0)
+                    stopped++;
+                MPI_Send(&idx, 1, MPI_INT, stt.MPI_SOURCE, TAG_ASSIGN, MPI_COMM_WORLD);
+                progress = 1;
+            }
+        }
+        if (running > 0) {
+            int ws;
+            pid_t pid = waitpid(-1, &ws, WNOHANG);
+            if (pid > 0) {
+                for (int s = 0; s < jobs; s++)
+                    if (pids[s] == pid) {
+                        int rc = WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + (WIFSIGNALED(ws) ? WTERMSIG(ws) : 0);
+                        if (rc && !first_rc) {
+                            first_rc = rc;
+                            first_idx = pidx[s];
+                        }
+                        if (rc == DF_EINTR || (WIFSIGNALED(ws)))
+                            interrupted = 1;
+                        pids[s] = 0;
+                        running--;
+                        done++;
+                    }
+                progress = 1;
+            }
+        }
+        if (interrupted && running == 0 && stopped >= size - 1)
+            break;
+        if (!progress)
+            sleep_ms(2);
+    }
+    free(pids);
+    free(pidx);
+    if (first_rc && e && first_idx >= 0) {
+        char sub[2048];
+        df_params p;
+        ens_member(sp, first_idx, &p, sub, sizeof sub, NULL);
+        df_error_set(e, first_rc, "ensemble member %s failed with status %d (see its message above)", sub, first_rc);
+    }
+    if (!first_rc && done < n)
+        first_rc = df_error_set(e, DF_EINTR, "ensemble interrupted: %d of %d members done", done, n);
+    return first_rc;
+}
+
+/* ---- MPI ---------------------------------------------------------------- */
+
+int ens_mpi_init(int *argc, char ***argv, int *rank, int *size)
+{
+    *rank = 0;
+    *size = 1;
+    if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !getenv("PMI_RANK"))
+        return 0;
+    if (MPI_Init(argc, argv) != MPI_SUCCESS)
+        return 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, rank);
+    MPI_Comm_size(MPI_COMM_WORLD, size);
+    return 1;
+}
+
+void ens_mpi_finalize(int used)
+{
+    if (used)
+        MPI_Finalize();
+}
+
+int ens_mpi_bcast_status(int status, int size)
+{
+    if (size > 1)
+        MPI_Bcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return status;
+}
+
+/* ---- aggregation -------------------------------------------------------- */
+
+int ens_spring_layer(int Z, int dZ) { return dZ < 0 ? Z + dZ : Z; }
+
+int ens_fit_power(const double *z, const double *y, int n, double *A, double *b, double *b_se)
+{
+    if (n < 3)
+        return DF_ENUM;
+    double sx = 0, sy = 0;
+    for (int i = 0; i < n; i++) {
+        sx += log(z[i]);
+        sy += log(y[i]);
+    }
+    double mx = sx / n, my = sy / n, sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++) {
+        double dx = log(z[i]) - mx;
+        sxx += dx * dx;
+        sxy += dx * (log(y[i]) - my);
+    }
+    if (!(sxx > 0))
+        return DF_ENUM;
+    *b = sxy / sxx;
+    double a = my - *b * mx, ss = 0;
+    for (int i = 0; i < n; i++) {
+        double r = log(y[i]) - a - *b * log(z[i]);
+        ss += r * r;
+    }
+    *b_se = sqrt(ss / (n - 2) / sxx);
+    *A = exp(a);
+    return DF_OK;
+}
+
+/* A TSV table: header names and rows of doubles (non-numeric cells -> NaN). */
+typedef struct tsv {
+    int ncol;
+    char names[32][48];
+    size_t nrow;
+    double *v; /* nrow * ncol */
+} tsv;
+
+static void tsv_free(tsv *t)
+{
+    free(t->v);
+    memset(t, 0, sizeof *t);
+}
+
+static int tsv_col(const tsv *t, const char *name)
+{
+    for (int c = 0; c < t->ncol; c++)
+        if (!strcmp(t->names[c], name))
+            return c;
+    return -1;
+}
+
+/* Header: the last comment line ('# a b c') before the data, or the first
+ * non-numeric line. */
+static int tsv_read(const char *path, tsv *t, df_error *e)
+{
+    memset(t, 0, sizeof *t);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return df_error_set(e, DF_EINPUT, "cannot read '%s': %s", path, strerror(errno));
+    char line[16384];
+    size_t cap = 0;
+    while (fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (!line[0])
+            continue;
+        char *s = line;
+        int is_header = 0;
+        if (*s == '#') {
+            s++;
+            while (*s == ' ')
+                s++;
+            is_header = 1;
+        } else {
+            char *end;
+            strtod(s, &end);
+            is_header = end == s;
+        }
+        if (is_header) {
+            if (t->nrow)
+                continue; /* comments after the data */
+            t->ncol = 0;
+            char *save = NULL;
+            for (char *tok = strtok_r(s, "\t ", &save); tok && t->ncol < 32; tok = strtok_r(NULL, "\t ", &save))
+                snprintf(t->names[t->ncol++], sizeof t->names[0], "%s", tok);
+            continue;
+        }
+        if (!t->ncol) {
+            fclose(f);
+            tsv_free(t);
+            return df_error_set(e, DF_EINPUT, "%s: no header line", path);
+        }
+        if (t->nrow + 1 > cap) {
+            cap = cap ? 2 * cap : 1024;
+            double *nv = realloc(t->v, cap * (size_t)t->ncol * sizeof *nv);
+            if (!nv) {
+                fclose(f);
+                tsv_free(t);
+                return df_error_set(e, DF_EMEM, "out of memory reading %s", path);
+            }
+            t->v = nv;
+        }
+        double *row = t->v + t->nrow * (size_t)t->ncol;
+        char *p = line;
+        for (int c = 0; c < t->ncol; c++) {
+            while (*p == '\t' || *p == ' ')
+                p++;
+            char *end;
+            double x = strtod(p, &end);
+            if (end == p) {
+                x = NAN;
+                while (*end && *end != '\t' && *end != ' ')
+                    end++;
+            }
+            row[c] = x;
+            p = end;
+        }
+        t->nrow++;
+    }
+    fclose(f);
+    return DF_OK;
+}
+
+static void mean_sem(const double *x, int n, double *mean, double *sem)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++)
+        s += x[i];
+    *mean = n ? s / n : NAN;
+    if (n < 2) {
+        *sem = 0.0;
+        return;
+    }
+    double ss = 0;
+    for (int i = 0; i < n; i++)
+        ss += (x[i] - *mean) * (x[i] - *mean);
+    *sem = sqrt(ss / (n - 1) / n);
+}
+
+/* Output times of the depth table: k * t_end/10 for k = 1..10 (at least dt apart). */
+static int depth_times(const df_params *p, double *t, int max)
+{
+    double T = p->time.t_end_h, dt = p->time.dt_h;
+    int n = 0;
+    if (T <= 0) {
+        t[n++] = 0.0;
+        return n;
+    }
+    for (int k = 1; k <= 10 && n < max; k++) {
+        double tk = T * k / 10.0;
+        if (n && tk - t[n - 1] < dt * (1 - 1e-9))
+            continue;
+        t[n++] = tk;
+    }
+    if (t[n - 1] != T && n < max)
+        t[n++] = T;
+    return n;
+}
+
+int ens_aggregate(const char *dir, const ens_spec *sp, df_error *e)
+{
+    int rc = DF_OK, ns = sp->n_seeds;
+    FILE *fd = NULL, *fm = NULL, *ff = NULL, *fl = NULL;
+    double *cum = NULL, *mass = NULL, *mass_t = NULL;
+    if (!(fd = outdir_open(dir, "ensemble_depth.tsv", "w", e)) || !(fm = outdir_open(dir, "ensemble_mass.tsv", "w", e)) ||
+        !(ff = outdir_open(dir, "ensemble_fit.tsv", "w", e)) || !(fl = outdir_open(dir, "ensemble_members.tsv", "w", e))) {
+        rc = e ? e->code : DF_EIO;
+        goto out;
+    }
+    const char *key = sp->sweep_key[0] ? sp->sweep_key : "none";
+    fprintf(fd, "# ensemble of %d seeds per value of %s; cumulative broken springs per cross section (layer Z) up to t_h\n", ns,
+            key);
+    fprintf(fd, "sweep_value\tt_h\tZ\tz_cm\tn_members\tmean_broken\tsem_broken\n");
+    fprintf(fm, "# ensemble of %d seeds per value of %s; normalised water mass (water_mass.tsv mass_norm)\n", ns, key);
+    fprintf(fm, "sweep_value\tt_h\tn_members\tmean_mass_norm\tsem_mass_norm\n");
+    fprintf(ff, "# power law mean_broken ~ z^exponent at t_end, least squares in log-log from the layer of the maximum "
+                "(Z >= 1) down to the deepest layer with mean > 0\n");
+    fprintf(ff, "sweep_value\tt_h\texponent\texponent_se\tprefactor\tz_min_cm\tz_max_cm\tn_points\n");
+    fprintf(fl, "member\tsweep_value\tseed\tdir\tbreaks\n");
+    for (int k = 0; k < sp->n_sweep; k++) {
+        const char *val = sp->sweep_key[0] ? sp->sweep_values[k] : "-";
+        df_params p;
+        char sub[2048], path[4096];
+        if ((rc = ens_member(sp, k * ns, &p, sub, sizeof sub, e)))
+            goto out;
+        int nl = p.lattice.N_z + 1;
+        double tt[16];
+        int nt = depth_times(&p, tt, 16);
+        free(cum);
+        cum = calloc((size_t)nt * (size_t)nl * (size_t)ns, sizeof *cum);
+        size_t nmass = 0;
+        free(mass);
+        free(mass_t);
+        mass = NULL;
+        mass_t = NULL;
+        if (!cum) {
+            rc = df_error_set(e, DF_EMEM, "out of memory");
+            goto out;
+        }
+        for (int s = 0; s < ns; s++) {
+            int i = k * ns + s;
+            if ((rc = ens_member(sp, i, &p, sub, sizeof sub, e)))
+                goto out;
+            tsv t;
+            snprintf(path, sizeof path, "%s/%s/cracks.tsv", dir, sub);
+            if ((rc = tsv_read(path, &t, e)))
+                goto out;
+            int cT = tsv_col(&t, "t_h"), cZ = tsv_col(&t, "Z"), cdZ = tsv_col(&t, "dZ");
+            if (cT < 0 || cZ < 0 || cdZ < 0) {
+                tsv_free(&t);
+                rc = df_error_set(e, DF_EINPUT, "%s: no t_h, Z and dZ columns", path);
+                goto out;
+            }
+            for (size_t r = 0; r < t.nrow; r++) {
+                const double *row = t.v + r * (size_t)t.ncol;
+                int L = ens_spring_layer((int)row[cZ], (int)row[cdZ]);
+                if (L < 0 || L >= nl)
+                    continue;
+                for (int j = 0; j < nt; j++)
+                    if (row[cT] <= tt[j] + 0.5 * p.time.dt_h)
+                        cum[((size_t)j * nl + L) * ns + s] += 1.0;
+            }
+            fprintf(fl, "%d\t%s\t%" PRIu64 "\t%s\t%zu\n", i + 1, val, sp->seeds[s], sub, t.nrow);
+            tsv_free(&t);
+            snprintf(path, sizeof path, "%s/%s/water_mass.tsv", dir, sub);
+            if ((rc = tsv_read(path, &t, e)))
+                goto out;
+            int cmt = tsv_col(&t, "t_h"), cm = tsv_col(&t, "mass_norm");
+            if (cmt < 0 || cm < 0 || !t.nrow || (s && t.nrow != nmass)) {
+                tsv_free(&t);
+                rc = df_error_set(e, DF_EINPUT, "%s: no t_h/mass_norm rows, or a row count unlike the other seeds'", path);
+                goto out;
+            }
+            if (!s) {
+                nmass = t.nrow;
+                mass = calloc(nmass * (size_t)ns, sizeof *mass);
+                mass_t = calloc(nmass, sizeof *mass_t);
+                if (!mass || !mass_t) {
+                    tsv_free(&t);
+                    rc = df_error_set(e, DF_EMEM, "out of memory");
+                    goto out;
+                }
+            }
+            for (size_t r = 0; r < nmass; r++) {
+                mass[r * ns + s] = t.v[r * (size_t)t.ncol + cm];
+                mass_t[r] = t.v[r * (size_t)t.ncol + cmt];
+            }
+            tsv_free(&t);
+        }
+        double dz = p.lattice.L_z / p.lattice.N_z;
+        double zf[1024], yf[1024];
+        int nf = 0, zmax_i = -1;
+        double best = -1;
+        for (int j = 0; j < nt; j++)
+            for (int L = 0; L < nl; L++) {
+                double m, se;
+                mean_sem(cum + ((size_t)j * nl + L) * ns, ns, &m, &se);
+                fprintf(fd, "%s\t%.10g\t%d\t%.10g\t%d\t%.10g\t%.10g\n", val, tt[j], L, L * dz, ns, m, se);
+                if (j == nt - 1 && L >= 1 && m > best) {
+                    best = m;
+                    zmax_i = L;
+                }
+            }
+        for (int L = zmax_i > 0 ? zmax_i : 1; L < nl && nf < 1024; L++) {
+            double m, se;
+            mean_sem(cum + ((size_t)(nt - 1) * nl + L) * ns, ns, &m, &se);
+            if (!(m > 0))
+                break;
+            zf[nf] = L * dz;
+            yf[nf++] = m;
+        }
+        double A = NAN, b = NAN, bse = NAN;
+        if (ens_fit_power(zf, yf, nf, &A, &b, &bse))
+            A = b = bse = NAN;
+        fprintf(ff, "%s\t%.10g\t%.6g\t%.6g\t%.6g\t%.10g\t%.10g\t%d\n", val, tt[nt - 1], b, bse, A, nf ? zf[0] : NAN,
+                nf ? zf[nf - 1] : NAN, nf);
+        for (size_t r = 0; r < nmass; r++) {
+            double m, se;
+            mean_sem(mass + r * ns, ns, &m, &se);
+            fprintf(fm, "%s\t%.10g\t%d\t%.17g\t%.6g\n", val, mass_t[r], ns, m, se);
+        }
+    }
+out:
+    free(cum);
+    free(mass);
+    free(mass_t);
+    int rc2 = DF_OK;
+    if (fd && (rc2 = outdir_close(fd, "ensemble_depth.tsv", rc ? NULL : e)) && !rc)
+        rc = rc2;
+    if (fm && (rc2 = outdir_close(fm, "ensemble_mass.tsv", rc ? NULL : e)) && !rc)
+        rc = rc2;
+    if (ff && (rc2 = outdir_close(ff, "ensemble_fit.tsv", rc ? NULL : e)) && !rc)
+        rc = rc2;
+    if (fl && (rc2 = outdir_close(fl, "ensemble_members.tsv", rc ? NULL : e)) && !rc)
+        rc = rc2;
+    return rc;
+}
+
+/* ---- the command ------------------------------------------------------- */
+
+int ens_run_member_sim(void *ctx, const df_params *p, const char *dir, int resume, df_error *e)
+{
+    volatile sig_atomic_t *stop = ctx;
+    if (resume) {
+        int finished = 0;
+        return ckpt_resume(dir, 1, stop, &finished, e);
+    }
+    struct sim *s = NULL;
+    int rc = sim_create(p, dir, &s, e);
+    if (rc)
+        return rc;
+    s->quiet = 1;
+    s->stop = stop;
+    rc = sim_run(s, e);
+    if (!rc)
+        rc = sim_finish(s, e);
+    else if (rc == DF_EINTR)
+        sim_flush(s, NULL);
+    sim_free(s);
+    return rc;
+}
+
+int ens_run_all(const char *dir, const ens_spec *sp, int force, int jobs, int rank, int size, ens_run_fn fn, void *ctx,
+                volatile sig_atomic_t *stop, df_error *e)
+{
+    int rc = DF_OK;
+    ens_spec *have = malloc(sizeof *have);
+    if (!have)
+        return df_error_set(e, DF_EMEM, "out of memory");
+    if (rank == 0) {
+        if (!sp) {
+            if (!ens_is_ensemble_dir(dir))
+                rc = df_error_set(e, DF_EINPUT, "'%s' is not an ensemble directory (no %s)", dir, ENS_SPEC_FILE);
+            else
+                rc = ens_read_spec(dir, have, e);
+        } else if (ens_is_ensemble_dir(dir) && !force) {
+            df_error sub;
+            df_error_clear(&sub);
+            if ((rc = ens_read_spec(dir, have, e)))
+                ;
+            else if (ens_spec_compare(have, sp, &sub))
+                rc = df_error_set(e, DF_EINPUT,
+                                  "'%s' holds another ensemble (%s); use another -o DIR, or --force to replace it", dir,
+                                  sub.msg);
+            else
+                *have = *sp;
+        } else {
+            if (!(rc = outdir_prepare(dir, force, e)) && !(rc = ens_write_spec(dir, sp, e)))
+                *have = *sp;
+        }
+    }
+    rc = ens_mpi_bcast_status(rc, size);
+    if (!rc && rank > 0 && (rc = ens_read_spec(dir, have, e)))
+        fprintf(stderr, "dryfrac: error: rank %d: %s\n", rank, e->msg);
+    if (!rc) {
+        if (rank == 0)
+            printf("ensemble: %d members (%d sweep value(s) x %d seeds) in %s, %d rank(s), %d local job(s)\n",
+                   ens_n_members(have), have->n_sweep, have->n_seeds, dir, size, jobs < 1 ? 1 : jobs);
+        fflush(stdout);
+        rc = ens_execute(dir, have, jobs, rank, size, fn, ctx, stop, e);
+    }
+    if (rank == 0 && !rc) {
+        rc = ens_aggregate(dir, have, e);
+        if (!rc)
+            printf("ensemble: all %d members finished; averages in %s/ensemble_depth.tsv, ensemble_mass.tsv, "
+                   "ensemble_fit.tsv\n",
+                   ens_n_members(have), dir);
+    }
+    free(have);
+    return rc;
+}

@@ -1,0 +1,106 @@
+#!/bin/sh
+# t_ensemble.sh — `dryfrac ensemble`: 2 sweep values x 2 seeds on 8^3 lattices,
+# run serially, with --jobs 2 (forked members) and under mpirun -np 2 (rank 0 hands
+# out members): all member files and the ensemble TSVs equal bit for bit (only the
+# wall-clock rows of run_stats.tsv excepted). An interrupted ensemble is continued
+# by re-running the same command (finished members kept) and by `dryfrac resume DIR`,
+# with the same result; another specification on the same DIR is refused (exit 2).
+# The averages are checked against an independent awk computation from cracks.tsv.
+set -u
+DRYFRAC=${DRYFRAC:-build/dryfrac}
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+T=$(mktemp -d /tmp/dryfrac_t_ensemble.XXXXXX)
+trap 'rm -rf "$T"' EXIT
+P="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s water.E_p=0.03 -s time.t_end_h=30 -s time.dt_h=0.5
+   -s run.threads=1 -s run.checkpoint_every_h=4 -s run.vtk_times=30"
+E="--seeds 1-2 --sweep water.d_g=0.100,0.050"
+fail=0
+die() { echo "FAIL: $*"; fail=1; }
+
+same_tree() { # A B what
+    (cd "$1" && find . -type f | sort) > "$T/la"; (cd "$2" && find . -type f | sort) > "$T/lb"
+    cmp -s "$T/la" "$T/lb" || { die "$3: file lists differ"; diff "$T/la" "$T/lb" | head -5; }
+    for f in $(cat "$T/la"); do
+        case "$f" in
+        */run_stats.tsv) grep -v '^wall' "$1/$f" > "$T/a"; grep -v '^wall' "$2/$f" > "$T/b" ;;
+        *) cp "$1/$f" "$T/a"; cp "$2/$f" "$T/b" ;;
+        esac
+        cmp -s "$T/a" "$T/b" || die "$3: $f differs"
+    done
+}
+
+# serial
+$DRYFRAC ensemble $P $E -o "$T/serial" > "$T/serial.out" 2>&1 || { cat "$T/serial.out"; die "serial ensemble failed"; }
+cat "$T/serial.out"
+[ "$(grep -c ': finished,' "$T/serial.out")" -eq 4 ] || die "serial: expected 4 member summary lines"
+for f in ensemble_depth.tsv ensemble_mass.tsv ensemble_fit.tsv ensemble_members.tsv; do
+    [ -s "$T/serial/$f" ] || die "serial: $f missing"
+done
+
+# the final-time average of one layer, recomputed from the members' cracks.tsv (layer = min(Z, Z+dZ))
+for Z in 0 1 2; do
+    want=$(cat "$T/serial/water.d_g=0.050/seed=1/cracks.tsv" "$T/serial/water.d_g=0.050/seed=2/cracks.tsv" |
+        awk -v Z=$Z '$1 ~ /^[0-9.]+$/ { L = ($8 < 0) ? $5 + $8 : $5; if (L == Z) n++ } END { printf "%.10g", n / 2 }')
+    got=$(awk -F'\t' -v Z=$Z '$1 == "0.050" && $2 == 30 && $3 == Z { print $6 }' "$T/serial/ensemble_depth.tsv")
+    [ "$want" = "$got" ] || die "ensemble_depth: d_g=0.050 Z=$Z mean $got, recomputed $want"
+done
+echo "ensemble_depth.tsv agrees with an awk recount of cracks.tsv"
+
+# --jobs 2
+$DRYFRAC ensemble $P $E --jobs 2 -o "$T/jobs" > "$T/jobs.out" 2>&1 || { cat "$T/jobs.out"; die "--jobs 2 failed"; }
+same_tree "$T/serial" "$T/jobs" "--jobs 2 vs serial"
+
+# MPI
+if command -v mpirun >/dev/null; then
+    OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1 \
+        timeout 300 mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 \
+        $DRYFRAC ensemble $P $E -o "$T/mpi" > "$T/mpi.out" 2>&1 || { cat "$T/mpi.out"; die "mpirun -np 2 ensemble failed"; }
+    cat "$T/mpi.out"
+    grep -q "2 rank(s)" "$T/mpi.out" || die "mpirun: the ensemble did not see 2 ranks"
+    grep -q "(rank 1)" "$T/mpi.out" || die "mpirun: rank 1 ran no member"
+    same_tree "$T/serial" "$T/mpi" "mpirun -np 2 vs serial"
+else
+    die "mpirun not installed (setup.sh installs openmpi-bin)"
+fi
+
+# interrupted and continued: SIGTERM while member 2 runs, then the same command again
+d="$T/again"
+$DRYFRAC ensemble $P $E -o "$d" > "$T/again.out" 2>&1 & pid=$!
+i=0; m2="$d/water.d_g=0.100/seed=2/depth_stats.tsv"
+while [ "$(cat "$m2" 2>/dev/null | wc -l)" -le 120 ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done
+kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 6 ] || die "interrupted ensemble: exit $rc, expected 6"
+[ ! -e "$d/ensemble_depth.tsv" ] || die "interrupted ensemble wrote averages"
+$DRYFRAC ensemble $P $E -o "$d" > "$T/again2.out" 2>&1 || { cat "$T/again2.out"; die "re-run of the ensemble failed"; }
+grep -q "member 1/4.*kept" "$T/again2.out" || die "re-run: member 1 not kept: $(cat "$T/again2.out")"
+grep -q "member 2/4.*resumed" "$T/again2.out" || die "re-run: member 2 not resumed: $(cat "$T/again2.out")"
+same_tree "$T/serial" "$d" "interrupted + re-run vs serial"
+
+# interrupted and continued with `dryfrac resume DIR`
+d="$T/res"
+$DRYFRAC ensemble $P $E -o "$d" > "$T/res.out" 2>&1 & pid=$!
+i=0; m3="$d/water.d_g=0.050/seed=1/depth_stats.tsv"
+while [ "$(cat "$m3" 2>/dev/null | wc -l)" -le 60 ] && [ $i -lt 4000 ]; do sleep 0.01; i=$((i+1)); done
+kill -TERM $pid; wait $pid
+$DRYFRAC resume "$d" > "$T/res2.out" 2>&1 || { cat "$T/res2.out"; die "resume of the ensemble dir failed"; }
+same_tree "$T/serial" "$d" "interrupted + resume DIR vs serial"
+
+# a finished ensemble again: everything kept, same files
+$DRYFRAC ensemble $P $E -o "$T/serial" > "$T/keep.out" 2>&1 || die "re-run of a finished ensemble failed"
+[ "$(grep -c 'kept' "$T/keep.out")" -eq 4 ] || die "finished ensemble: not all members kept"
+same_tree "$T/jobs" "$T/serial" "finished ensemble re-run"
+
+# another specification on the same DIR: exit 2, nothing changed
+(cd "$T/serial" && find . -type f | sort | xargs md5sum) > "$T/before"
+$DRYFRAC ensemble $P --seeds 1-3 --sweep water.d_g=0.100,0.050 -o "$T/serial" > "$T/other.out" 2>&1; rc=$?
+[ $rc -eq 2 ] || die "other seeds on an ensemble dir: exit $rc, expected 2"
+grep -q "another ensemble" "$T/other.out" || die "other seeds: message $(cat "$T/other.out")"
+$DRYFRAC ensemble $P -s run.seed=5 $E -s water.E_p=0.02 -o "$T/serial" > "$T/other2.out" 2>&1; rc=$?
+[ $rc -eq 2 ] || die "other parameters on an ensemble dir: exit $rc, expected 2"
+(cd "$T/serial" && find . -type f | sort | xargs md5sum) > "$T/after"
+cmp -s "$T/before" "$T/after" || die "a refused ensemble command changed files"
+$DRYFRAC ensemble $P --seeds 3-1 -o "$T/bad" > /dev/null 2>&1; [ $? -eq 2 ] || die "--seeds 3-1 accepted"
+[ ! -e "$T/bad" ] || die "--seeds 3-1 left a directory"
+
+[ $fail -eq 0 ] && echo "t_ensemble: ok (serial = --jobs 2 = mpirun -np 2 = interrupted+continued)"
+exit $fail

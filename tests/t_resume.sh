@@ -1,0 +1,136 @@
+#!/bin/sh
+# t_resume.sh — `dryfrac resume` gives outputs identical bit for bit to an
+# uninterrupted run: after SIGTERM (clean checkpoint, exit 6), after kill -9 at
+# several moments between checkpoints (outputs past the checkpoint truncated and
+# rewritten), after kill -9 in the middle of writing a checkpoint (test hook
+# DRYFRAC_CKPT_DELAY_MS holds the temporary file before the rename), after a
+# chain of interruptions, and with another thread count on resume. A finished run
+# resumes to "already finished", exit 0, nothing changed. Small lattice (8^3).
+set -u
+DRYFRAC=${DRYFRAC:-build/dryfrac}
+T=$(mktemp -d /tmp/dryfrac_t_resume.XXXXXX)
+trap 'rm -rf "$T"' EXIT
+P="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s water.E_p=0.03 -s time.t_end_h=30 -s time.dt_h=0.5
+   -s run.checkpoint_every_h=4 -s run.threads=1 -s run.vtk_times=10,26,30"
+fail=0
+die() { echo "FAIL: $*"; fail=1; }
+
+# compare two run dirs: every file bit for bit; run_stats.tsv without its wall-clock rows
+same_run() {
+    a=$1; b=$2; what=$3
+    for f in "$a"/*; do
+        n=$(basename "$f")
+        [ -e "$b/$n" ] || { die "$what: $n missing"; continue; }
+        case "$n" in
+        run_stats.tsv)
+            grep -v '^wall' "$f" > "$T/x.a"; grep -v '^wall' "$b/$n" > "$T/x.b"
+            cmp -s "$T/x.a" "$T/x.b" || { die "$what: $n differs (non-timing rows)"; diff "$T/x.a" "$T/x.b" | head -5; } ;;
+        checkpoint.h5)
+            if [ "${CKPT_DATA_ONLY:-0}" = 1 ]; then # params_ini records run.threads: compare the state
+                for g in state water lattice cursors counters arrays; do h5dump -g /$g "$f" | tail -n +2; done > "$T/x.a"
+                for g in state water lattice cursors counters arrays; do h5dump -g /$g "$b/$n" | tail -n +2; done > "$T/x.b"
+                cmp -s "$T/x.a" "$T/x.b" || die "$what: $n state differs"
+            else cmp -s "$f" "$b/$n" || die "$what: $n differs"; fi ;;
+        *) cmp -s "$f" "$b/$n" || die "$what: $n differs" ;;
+        esac
+    done
+    for f in "$b"/*; do [ -e "$a/$(basename "$f")" ] || die "$what: extra file $(basename "$f")"; done
+}
+
+# wait (max 20 s) until depth_stats.tsv in dir has more than n lines (9 rows per
+# simulated hour on 8^3: a clock in simulated time)
+wait_lines() {
+    i=0
+    while [ "$(cat "$1/depth_stats.tsv" 2>/dev/null | wc -l)" -le "$2" ] && [ $i -lt 2000 ]; do sleep 0.01; i=$((i+1)); done
+}
+
+# reference: one uninterrupted run
+$DRYFRAC run $P -o "$T/ref" 2>"$T/ref.err" || { cat "$T/ref.err"; echo "FAIL: reference run"; exit 1; }
+nref=$(wc -l < "$T/ref/cracks.tsv")
+echo "reference: $nref lines in cracks.tsv"
+[ "$nref" -gt 50 ] || die "reference has too few breaks ($nref) to test anything"
+
+# 1. SIGTERM at several points (by progress in cracks.tsv): exit 6, then resume
+for at in 30 160 250; do
+    d="$T/term$at"
+    $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+    wait_lines "$d" $at
+    kill -TERM $pid; wait $pid; rc=$?
+    if [ $rc -eq 6 ]; then
+        grep -q "interrupted" "$d.err" || die "SIGTERM@$at: no 'interrupted' message"
+        $DRYFRAC resume "$d" 2>>"$d.err" || die "SIGTERM@$at: resume failed: $(tail -1 "$d.err")"
+    elif [ $rc -ne 0 ]; then die "SIGTERM@$at: exit $rc"; fi
+    echo "SIGTERM after $at depth_stats lines: exit $rc"
+    same_run "$T/ref" "$d" "SIGTERM@$at"
+done
+
+# 2. kill -9 at several moments between checkpoints (no clean-up at all)
+for at in 100 180 235; do
+    d="$T/kill$at"
+    $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+    wait_lines "$d" $at
+    kill -9 $pid; wait $pid 2>/dev/null
+    before=$(wc -l < "$d/depth_stats.tsv")
+    if [ -e "$d/checkpoint.h5" ]; then
+        $DRYFRAC resume "$d" 2>>"$d.err" || die "kill -9@$at: resume failed: $(tail -1 "$d.err")"
+        echo "kill -9 after $at depth_stats lines ($before written): resumed"
+        same_run "$T/ref" "$d" "kill-9@$at"
+    else
+        echo "kill -9 after $at lines: no checkpoint yet (skipped)"
+    fi
+done
+
+# 3. kill -9 mid-checkpoint: the temporary file exists, the previous checkpoint must be intact
+d="$T/mid"
+DRYFRAC_CKPT_DELAY_MS=400 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+i=0
+while ! { [ -e "$d/checkpoint.h5" ] && [ -e "$d/checkpoint.h5.tmp" ]; } && [ $i -lt 600 ]; do sleep 0.02; i=$((i+1)); done
+[ -e "$d/checkpoint.h5.tmp" ] || die "mid-checkpoint: never saw checkpoint.h5.tmp beside checkpoint.h5"
+kill -9 $pid; wait $pid 2>/dev/null
+[ -e "$d/checkpoint.h5.tmp" ] || die "mid-checkpoint: kill came too late"
+$DRYFRAC resume "$d" 2>>"$d.err" || die "mid-checkpoint: resume failed: $(tail -1 "$d.err")"
+rm -f "$d/checkpoint.h5.tmp" # the next checkpoint write replaces it; a leftover is harmless
+same_run "$T/ref" "$d" "kill-9 mid-checkpoint"
+echo "kill -9 mid-checkpoint: resumed from the previous checkpoint"
+
+# 4. a chain: SIGTERM, resume with 2 threads, SIGTERM again, resume
+d="$T/chain"
+$DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+wait_lines "$d" 60; kill -TERM $pid; wait $pid
+sed -i 's/^threads = 1/threads = 2/' "$d/params.ini"
+$DRYFRAC resume "$d" 2>>"$d.err" & pid=$!
+sleep 0.1; wait_lines "$d" 200; kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 0 ] || [ $rc -eq 6 ] || die "chain: second leg exit $rc"
+$DRYFRAC resume "$d" 2>>"$d.err" || die "chain: final resume failed: $(tail -1 "$d.err")"
+sed -i 's/^threads = 2/threads = 1/' "$d/params.ini"
+CKPT_DATA_ONLY=1; same_run "$T/ref" "$d" "chain (1 -> 2 threads)"; CKPT_DATA_ONLY=0
+echo "chain SIGTERM/resume(2 threads)/SIGTERM/resume: done"
+
+# 5. resuming a finished run: exit 0, says so, changes nothing
+cp -r "$T/ref" "$T/fin"
+out=$($DRYFRAC resume "$T/fin" 2>&1); rc=$?
+[ $rc -eq 0 ] || die "finished: exit $rc"
+echo "$out" | grep -q "already finished" || die "finished: message '$out'"
+same_run "$T/ref" "$T/fin" "resume of a finished run"
+
+# 6. the checkpoint is readable from h5py (where python3-h5py is installed)
+if /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
+    /usr/bin/python3 - "$T/ref/checkpoint.h5" <<'EOF' || die "h5py could not read the checkpoint"
+import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+assert f.attrs["format"] == b"dryfrac-checkpoint", f.attrs["format"]
+assert int(f.attrs["format_version"]) == 1
+assert f["lattice/positions"].shape == (9 * 9 * 9, 3)
+assert f["lattice/broken"].shape == (9 * 9 * 9 * 9,)
+assert f["water/theta_L"].shape == (9,)
+assert int(f["state/finished"][()]) == 1 and abs(f["state/t_h"][()] - 30.0) < 1e-12
+assert b"N_x = 8" in f["params_ini"][()]
+n = int(f["lattice/broken"][()].sum())
+print("h5py: ok,", n, "broken springs, cracks.tsv cursor", int(f["cursors/cracks.tsv"][()]))
+EOF
+else
+    echo "h5py not installed: h5py check skipped"
+fi
+
+[ $fail -eq 0 ] && echo "t_resume: ok"
+exit $fail
