@@ -262,11 +262,8 @@ int lat_clip_box(const lattice *L, const int lo[3], const int hi[3], int clo[3],
 
 /* ---- the matrix-free kernel ------------------------------------------------ */
 
-/* One row of springs of direction d: nodes base+X0 .. base+X0+m-1.
- * sqrt never sees a negative argument, so errno handling is off (lets gcc vectorise). */
-#if defined(__GNUC__) && !defined(__clang__)
-__attribute__((optimize("no-math-errno")))
-#endif
+/* One row of springs of direction d: nodes base+X0 .. base+X0+m-1 (two-pass:
+ * vectorisable spring loop into row buffers, then the two scatter loops). */
 static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
                          const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
 {
@@ -496,16 +493,23 @@ int lattice_set_broken_flags(lattice *L, const uint8_t *flags, size_t n)
  * undeformed lattice), gather form: each node sums its own 18 incident springs,
  * so planes run in parallel without colouring (deterministic). n0 n0^T is sparse:
  * one entry for n.n. springs, a 2x2 block 1/2 [1 s; s 1] for n.n.n. springs. */
-void lat_k0_apply(const lattice *L, const double *u, double *y)
+void lat_k0_apply(const lattice *L, const double *u, double *y) { lat_k0_residual(L, NULL, u, y); }
+
+/* y = r - K0 u (r = NULL: y = K0 u), one pass. */
+void lat_k0_residual(const lattice *L, const double *r, const double *u, double *y)
 {
     const int sx = L->sx, sy = L->sy, sz = L->sz;
+    const double sgn = r ? -1.0 : 1.0;
 #pragma omp parallel for schedule(static)
     for (int Z = 0; Z < sz; Z++)
         for (int Y = 0; Y < sy; Y++) {
             const size_t base = lattice_node(L, 0, Y, Z);
             double *yr = y + 3 * base;
             const double *ur = u + 3 * base;
-            memset(yr, 0, sizeof(double) * 3 * sx);
+            if (r)
+                memcpy(yr, r + 3 * base, sizeof(double) * 3 * sx);
+            else
+                memset(yr, 0, sizeof(double) * 3 * sx);
             for (int d = 0; d < LAT_NDIR; d++) {
                 const int *o = LAT_DIR[d];
                 const long off = L->off[d];
@@ -518,7 +522,7 @@ void lat_k0_apply(const lattice *L, const double *u, double *y)
                         b = c;
                         sg = o[c] * o[a];
                     }
-                const double kd = b < 0 ? L->k[d] : 0.5 * L->k[d];
+                const double kd = sgn * (b < 0 ? L->k[d] : 0.5 * L->k[d]);
                 const int ob = b < 0 ? a : b; /* unused component when n.n. (sg = 0) */
                 for (int pass = 0; pass < 2; pass++) {
                     /* pass 0: spring from here to +o; pass 1: spring from -o to here */

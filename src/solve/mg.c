@@ -562,8 +562,10 @@ void mg_free(mg_hier *h)
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
-    memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
-    memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
+    if (h->built) { /* first build: calloc'ed already */
+        memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
+        memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
+    }
     /* springs starting in fine plane Z touch coarse planes (Z-1)/2 .. (Z+2)/2: planes
      * six apart never share a row, so each colour runs in parallel; the sums are
      * exact, hence identical in any order */
@@ -737,6 +739,10 @@ static void jacobi(const mg_level *v, const double *r, double *z, int add)
 static void residual(mg_hier *h, const struct lattice *L, int l, const double *r, const double *z, double *t)
 {
     mg_level *v = &h->lv[l];
+    if (l == 0) {
+        lat_k0_residual(L, r, z, t);
+        return;
+    }
     apply_A(h, L, l, z, t);
 #pragma omp parallel for schedule(static) if (v->n > 4096)
     for (size_t i = 0; i < 3 * v->n; i++)
