@@ -44,6 +44,12 @@ struct mg_hier {
     double kd_v[LAT_NDIR][4];
     float ud_v[LAT_NDIR][4]; /* the same entries of n0 n0^T without k (1 or +-1/2) */
     float *M1, *M2;          /* level 1: k1 and k2 parts of P^T K0 P (exact dyadic sums) */
+    /* scatter tables per direction and parity of the spring's start node: coarse
+     * nodes touched (offset from the base node), block offsets and weights of pairs */
+    int st_n[LAT_NDIR][8];
+    long st_joff[LAT_NDIR][8][8];
+    unsigned char st_oc[LAT_NDIR][8][8][8];
+    float st_c[LAT_NDIR][8][8][8];
     double k1, k2;
     long rows_rebuilt;
     int nu;
@@ -179,52 +185,84 @@ static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
  * (trilinear weights are multiples of 1/8, n0 n0^T entries 1 or +-1/2), so the
  * single-precision sums are exact and independent of order. A break subtracts
  * its term exactly: the incremental result equals a fresh build bit for bit. */
-static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, float sign)
+/* coarse base node of fine index p along an axis */
+static inline int base1(int p, int cz) { return cz ? p >> 1 : p; }
+
+/* Tables: for a spring of direction d from fine node p (parity par), the coarse
+ * nodes J with c_J = w_qJ - w_pJ != 0, as offsets from the base node of p. */
+static void scatter_tables(mg_hier *h)
 {
     mg_level *F = &h->lv[0], *C = &h->lv[1];
-    int d = (int)(slot / L->n);
-    int p[3], q[3];
-    lvxyz(F, slot % L->n, p);
-    for (int c = 0; c < 3; c++)
-        q[c] = p[c] + LAT_DIR[d][c];
-    int jl[3], jh[3];
-    for (int c = 0; c < 3; c++) {
-        int a[2], b[2];
-        int na = supp1(p[c], F->cz[c], a), nb = supp1(q[c], F->cz[c], b);
-        jl[c] = a[0] < b[0] ? a[0] : b[0];
-        jh[c] = a[na - 1] > b[nb - 1] ? a[na - 1] : b[nb - 1];
-    }
-    int nu = 0;
-    size_t J[8];
-    int Jc[8][3];
-    float cw[8];
-    for (int Jz = jl[2]; Jz <= jh[2]; Jz++) {
-        double wjz = w1(q[2], Jz, F->cz[2]), wiz = w1(p[2], Jz, F->cz[2]);
-        for (int Jy = jl[1]; Jy <= jh[1]; Jy++) {
-            double wjy = wjz * w1(q[1], Jy, F->cz[1]), wiy = wiz * w1(p[1], Jy, F->cz[1]);
-            for (int Jx = jl[0]; Jx <= jh[0]; Jx++) {
-                double c = wjy * w1(q[0], Jx, F->cz[0]) - wiy * w1(p[0], Jx, F->cz[0]);
-                if (c != 0.0 && nu < 8) {
-                    J[nu] = lvnode(C, Jx, Jy, Jz);
-                    Jc[nu][0] = Jx;
-                    Jc[nu][1] = Jy;
-                    Jc[nu][2] = Jz;
-                    cw[nu++] = (float)c;
+    for (int d = 0; d < LAT_NDIR; d++)
+        for (int par = 0; par < 8; par++) {
+            int p[3], q[3], bs[3], jl[3], jh[3];
+            for (int c = 0; c < 3; c++) {
+                p[c] = 4 + (F->cz[c] ? (par >> c) & 1 : 0);
+                q[c] = p[c] + LAT_DIR[d][c];
+                bs[c] = base1(p[c], F->cz[c]);
+                int a[2], b[2];
+                int na = supp1(p[c], F->cz[c], a), nb = supp1(q[c], F->cz[c], b);
+                jl[c] = a[0] < b[0] ? a[0] : b[0];
+                jh[c] = a[na - 1] > b[nb - 1] ? a[na - 1] : b[nb - 1];
+            }
+            int nu = 0, Jc[8][3];
+            float cw[8];
+            for (int Jz = jl[2]; Jz <= jh[2]; Jz++)
+                for (int Jy = jl[1]; Jy <= jh[1]; Jy++)
+                    for (int Jx = jl[0]; Jx <= jh[0]; Jx++) {
+                        double wq = w1(q[0], Jx, F->cz[0]) * w1(q[1], Jy, F->cz[1]) * w1(q[2], Jz, F->cz[2]);
+                        double wp = w1(p[0], Jx, F->cz[0]) * w1(p[1], Jy, F->cz[1]) * w1(p[2], Jz, F->cz[2]);
+                        if (wq - wp != 0.0 && nu < 8) {
+                            Jc[nu][0] = Jx;
+                            Jc[nu][1] = Jy;
+                            Jc[nu][2] = Jz;
+                            cw[nu++] = (float)(wq - wp);
+                        }
+                    }
+            h->st_n[d][par] = nu;
+            for (int a = 0; a < nu; a++) {
+                h->st_joff[d][par][a] =
+                    (Jc[a][0] - bs[0]) + (long)C->s[0] * ((Jc[a][1] - bs[1]) + (long)C->s[1] * (Jc[a][2] - bs[2]));
+                for (int b = 0; b < nu; b++) {
+                    h->st_oc[d][par][a][b] =
+                        (unsigned char)offset_index(Jc[b][0] - Jc[a][0], Jc[b][1] - Jc[a][1], Jc[b][2] - Jc[a][2]);
+                    h->st_c[d][par][a][b] = cw[a] * cw[b]; /* exact: multiples of 1/64 */
                 }
             }
         }
-    }
+}
+
+/* Level 1 = P^T K0 P accumulated spring by spring, separately for the k1 (n.n.)
+ * and k2 (n.n.n.) families: every term c_J c_K n0 n0^T is a dyadic rational
+ * (trilinear weights are multiples of 1/8, n0 n0^T entries 1 or +-1/2), so the
+ * single-precision sums are exact and independent of order. A break subtracts
+ * its term exactly: the incremental result equals a fresh build bit for bit. */
+static void scatter_spring_at(mg_hier *h, int d, const int p[3], float sign)
+{
+    mg_level *F = &h->lv[0], *C = &h->lv[1];
+    int par = 0;
+    for (int c = 0; c < 3; c++)
+        if (F->cz[c])
+            par |= (p[c] & 1) << c;
+    size_t Jb = lvnode(C, base1(p[0], F->cz[0]), base1(p[1], F->cz[1]), base1(p[2], F->cz[2]));
     float *M = d < 3 ? h->M1 : h->M2;
-    const int ne = h->kd_n[d];
+    const int nu = h->st_n[d][par], ne = h->kd_n[d];
     for (int a = 0; a < nu; a++) {
-        float *Ma = M + J[a] * NB * BS;
+        float *Ma = M + (size_t)((long)Jb + h->st_joff[d][par][a]) * NB * BS;
         for (int b = 0; b < nu; b++) {
-            float *Mo = Ma + offset_index(Jc[b][0] - Jc[a][0], Jc[b][1] - Jc[a][1], Jc[b][2] - Jc[a][2]) * BS;
-            float c = sign * cw[a] * cw[b];
+            float *Mo = Ma + h->st_oc[d][par][a][b] * BS;
+            float c = sign * h->st_c[d][par][a][b];
             for (int k = 0; k < ne; k++)
                 Mo[h->kd_e[d][k]] += c * h->ud_v[d][k];
         }
     }
+}
+
+static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, float sign)
+{
+    int p[3];
+    lvxyz(&h->lv[0], slot % L->n, p);
+    scatter_spring_at(h, (int)(slot / L->n), p, sign);
 }
 
 /* Row I of level l >= 1 from level l-1 (gather; fixed order). */
@@ -478,6 +516,7 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
         v->t = malloc(sizeof(double) * 3 * v->n);
         fail |= !v->Dinv || !v->mark || !v->list || !v->t || (l > 0 && (!v->A || !v->r || !v->z));
     }
+    scatter_tables(h);
     h->M1 = calloc(h->lv[1].n * NB * BS, sizeof(float));
     h->M2 = calloc(h->lv[1].n * NB * BS, sizeof(float));
     fail |= !h->M1 || !h->M2;
@@ -580,8 +619,9 @@ static int full_build(mg_hier *h, const struct lattice *L)
                 for (int Y = lo[1]; Y <= hi[1]; Y++)
                     for (int X = lo[0]; X <= hi[0]; X++) {
                         size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
+                        const int p[3] = {X, Y, Z};
                         if (!L->broken[slot])
-                            scatter_spring(h, L, slot, 1.0f);
+                            scatter_spring_at(h, d, p, 1.0f);
                     }
             }
     }
