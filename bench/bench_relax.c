@@ -1,7 +1,7 @@
 /* bench_relax.c — timing of the equilibrium solver on the issue-3 benchmark:
  * N^3 lattice, theta(Z) = 0.05 + 0.45/(1+exp(-(Z-c)/1.5)) (eq. eqna0), cold
  * solve with c = 8, then warm re-relaxation with c = 8.1. Also the kernel cost.
- * usage: bench_relax [N=50] [method fast|cg] [tol=1e-6] [threads] */
+ * usage: bench_relax [N=50] [method fast|cg] [tol=1e-6] [threads] [stop force|energy] [tol_energy=1e-4] */
 #define _POSIX_C_SOURCE 200809L
 #include <omp.h>
 #include <stdio.h>
@@ -89,15 +89,42 @@ int main(int argc, char **argv)
         free(y);
         return 0;
     }
-    relax_options o = {m, STOP_FORCE, tol, 1e-4, 1000000};
+    stop_rule stop = (argc > 5 && !strcmp(argv[5], "energy")) ? STOP_ENERGY : STOP_FORCE;
+    relax_options o = {m, stop, tol, argc > 6 ? atof(argv[6]) : 1e-4, 1000000};
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
     printf("cold  %-4s rc=%d E=%.12e res=%.3g it=%ld evals=%ld time=%.3f s\n", m == RELAX_METHOD_CG ? "cg" : "fast", rc,
            st.energy, st.max_residual, st.iterations, st.gradient_evals, st.seconds);
+    if (o.stop == STOP_ENERGY) {
+        double fm;
+        int lo[3] = {0, 0, 0}, hi[3] = {N, N, N};
+        lattice_max_force_box(L, lo, hi, 0, &fm);
+        printf("      energy rule: max|F| left %.3g (= %.2g F_c), max spring tension %.6g\n", st.max_residual,
+               st.max_residual / 0.003, fm);
+    }
     set_theta(L, 8.1);
     rc = relax_solve(s, &o, &st, &e);
     printf("warm  %-4s rc=%d E=%.12e res=%.3g it=%ld evals=%ld time=%.3f s\n", m == RELAX_METHOD_CG ? "cg" : "fast", rc,
            st.energy, st.max_residual, st.iterations, st.gradient_evals, st.seconds);
+    /* one break: the most loaded spring; local window of half-width w, then global */
+    for (int w = 3; w <= 6; w += 3) {
+        int lo[3] = {0, 0, 0}, hi[3] = {N, N, N};
+        double fmax;
+        size_t sid = lattice_max_force_box(L, lo, hi, 0, &fmax);
+        int X, Y, Z, d;
+        lattice_spring_ends(L, sid, &X, &Y, &Z, &d);
+        lattice_break(L, sid);
+        relax_notify_break(s, sid);
+        int blo[3] = {X - w, Y - w, Z - w}, bhi[3] = {X + 1 + w, Y + 1 + w, Z + 1 + w};
+        relax_options ob = o;
+        ob.method = RELAX_METHOD_CG;
+        rc = relax_solve_box(s, blo, bhi, &ob, &st, &e);
+        printf("break (%d,%d,%d,d=%d) F=%.4g: box half-width %d: rc=%d it=%ld evals=%ld time=%.4f s; global residual after box %.3g\n",
+               X, Y, Z, d, fmax, w, rc, st.iterations, st.gradient_evals, st.seconds, lattice_max_residual(L));
+        rc = relax_solve(s, &o, &st, &e);
+        printf("      then global %-4s rc=%d it=%ld evals=%ld time=%.3f s (includes preconditioner update)\n",
+               m == RELAX_METHOD_CG ? "cg" : "fast", rc, st.iterations, st.gradient_evals, st.seconds);
+    }
     free(g);
     relax_free(s);
     lattice_free(L);
