@@ -142,6 +142,9 @@ int main(void)
     CHECK(ckpt_file_write_path(bad, &a, &e) == DF_OK, "%s", e.msg);
     {
         long n = file_size(bad);
+        CHECK(n > 0, "no file written");
+        if (n <= 0)
+            n = 1;
         unsigned char *buf = malloc((size_t)n);
         FILE *f = fopen(bad, "rb");
         CHECK(fread(buf, 1, (size_t)n, f) == (size_t)n, "read");
