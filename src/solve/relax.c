@@ -232,6 +232,16 @@ int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const rel
     return solve_region(s, &R, opt, st, e);
 }
 
+double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3])
+{
+    region R;
+    region_init(&R, s->L, lo, hi);
+    if (R.nodes == 0)
+        return 0.0;
+    lat_kernel(s->L, LAT_OP_GRAD, s->L->x, NULL, s->gt, R.lo, R.hi);
+    return region_max_norm(&R, s->gt);
+}
+
 void relax_options_from_params(const df_params *p, relax_options *opt)
 {
     opt->method = RELAX_METHOD_FAST;

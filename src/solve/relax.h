@@ -53,6 +53,10 @@ void relax_notify_break(relax_solver *s, size_t sid);
 /* Options from df_params: method FAST, elastic.stop/tol_force/tol_energy/max_iter. */
 void relax_options_from_params(const df_params *p, relax_options *opt);
 
+/* max |F_alpha| over the nodes of a box at the current positions, using the
+ * solver's scratch (no allocation; cost ~ box volume). */
+double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3]);
+
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
 
