@@ -186,9 +186,14 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
         char lab[160];
         fige_label(key, vals[k], lab, sizeof lab);
         fprintf(f, "set title '%s'\nplot ", lab);
-        for (int j = 0; j < nt; j++)
-            fprintf(f, "%s'ensemble_depth.dat' index %d using 1:2:3 with yerrorlines lc %d pt 7 ps 0.5 title 't = %g h'",
-                    j ? ", " : "", k * nt + j, j + 1, times[j]);
+        for (int j = 0; j < nt; j++) {
+            /* early times light blue, late times dark red */
+            double u = nt > 1 ? (double)j / (nt - 1) : 1.0;
+            int r = (int)(60 + 160 * u), g = (int)(140 - 120 * u), b = (int)(230 - 200 * u);
+            fprintf(f, "%s'ensemble_depth.dat' index %d using 1:2:3 with yerrorlines lc rgb '#%02x%02x%02x' pt 7 ps 0.5 "
+                       "title 't = %g h'",
+                    j ? ", " : "", k * nt + j, r, g, b, times[j]);
+        }
         fprintf(f, "\n");
     }
     fprintf(f, "unset multiplot\n");
