@@ -80,6 +80,22 @@ for at in 100 180 235; do
     fi
 done
 
+# 2b. kill -9 at a random moment (the delay is printed so a failure can be reproduced),
+#     then kill -9 the resume itself early (while it truncates/replays), then resume again
+d="$T/random"
+delay=$(awk 'BEGIN { srand(); printf "%.2f", 0.2 + 1.3 * rand() }')
+$DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+sleep "$delay"; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+if [ -e "$d/checkpoint.h5" ]; then
+    $DRYFRAC resume "$d" 2>>"$d.err" & pid=$!
+    sleep 0.15; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+    $DRYFRAC resume "$d" 2>>"$d.err" || die "random kill ($delay s): resume failed: $(tail -1 "$d.err")"
+    same_run "$T/ref" "$d" "kill -9 after $delay s, kill -9 of the resume, resume"
+    echo "kill -9 after $delay s, kill -9 of the first resume after 0.15 s, resume: done"
+else
+    echo "kill -9 after $delay s: no checkpoint yet (skipped)"
+fi
+
 # 3. kill -9 mid-checkpoint: the temporary file exists, the previous checkpoint must be intact
 d="$T/mid"
 DRYFRAC_CKPT_DELAY_MS=400 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
