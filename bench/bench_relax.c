@@ -93,6 +93,10 @@ int main(int argc, char **argv)
     relax_options o = {m, stop, tol, argc > 6 ? atof(argv[6]) : 1e-4, 1000000};
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
+    double pf[4];
+    relax_last_profile(s, pf);
+    printf("      profile: mg update %.3f s, V-cycles %.3f s, H v %.3f s, line-search grads %.3f s, inner %ld\n", pf[0],
+           pf[1], pf[2], pf[3], relax_last_inner_iterations(s));
     printf("cold  %-4s rc=%d E=%.12e res=%.3g it=%ld evals=%ld time=%.3f s\n", m == RELAX_METHOD_CG ? "cg" : "fast", rc,
            st.energy, st.max_residual, st.iterations, st.gradient_evals, st.seconds);
     if (o.stop == STOP_ENERGY) {
@@ -104,6 +108,9 @@ int main(int argc, char **argv)
     }
     set_theta(L, 8.1);
     rc = relax_solve(s, &o, &st, &e);
+    relax_last_profile(s, pf);
+    printf("      profile: mg update %.3f s, V-cycles %.3f s, H v %.3f s, line-search grads %.3f s, inner %ld\n", pf[0],
+           pf[1], pf[2], pf[3], relax_last_inner_iterations(s));
     printf("warm  %-4s rc=%d E=%.12e res=%.3g it=%ld evals=%ld time=%.3f s\n", m == RELAX_METHOD_CG ? "cg" : "fast", rc,
            st.energy, st.max_residual, st.iterations, st.gradient_evals, st.seconds);
     /* one break: the most loaded spring; local window of half-width w, then global */

@@ -2,6 +2,7 @@
  * geometry and spring slots, natural lengths from theta_L (eqs. eqna0-eqna2),
  * energy (eqnEne) and node forces (eq. 3) by a matrix-free plane/direction kernel. */
 #include "lattice/lattice_impl.h"
+#include "lattice/bigmem.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -29,8 +30,8 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
     L->exact_hessian = 1;
     L->rest = malloc(sizeof(double) * LAT_NDIR * sz);
     L->theta = malloc(sizeof(double) * sz);
-    L->x = malloc(sizeof(double) * 3 * L->n);
-    L->broken = calloc((size_t)LAT_NDIR * L->n, 1);
+    L->x = bigmem_alloc(sizeof(double) * 3 * L->n);
+    L->broken = bigmem_alloc((size_t)LAT_NDIR * L->n);
     if (!L->rest || !L->theta || !L->x || !L->broken) {
         lattice_free(L);
         return df_error_set(e, DF_EMEM, "lattice: out of memory for %zu nodes", (size_t)sx * sy * sz);
@@ -58,8 +59,8 @@ void lattice_free(lattice *L)
         return;
     free(L->rest);
     free(L->theta);
-    free(L->x);
-    free(L->broken);
+    bigmem_free(L->x);
+    bigmem_free(L->broken);
     free(L);
 }
 

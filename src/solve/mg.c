@@ -6,6 +6,8 @@
  * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid. */
 #include "solve/mg.h"
 
+#include "lattice/bigmem.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -505,20 +507,20 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     int fail = 0;
     for (int l = 0; l < nl; l++) {
         mg_level *v = &h->lv[l];
-        v->Dinv = malloc(sizeof(double) * BS * v->n);
+        v->Dinv = bigmem_alloc(sizeof(double) * BS * v->n);
         v->mark = calloc(v->n, 1);
         v->list = malloc(sizeof(size_t) * v->n);
         if (l > 0) {
-            v->A = calloc(v->n * NB * BS, sizeof(float));
-            v->r = malloc(sizeof(double) * 3 * v->n);
-            v->z = malloc(sizeof(double) * 3 * v->n);
+            v->A = bigmem_alloc(v->n * NB * BS * sizeof(float));
+            v->r = bigmem_alloc(sizeof(double) * 3 * v->n);
+            v->z = bigmem_alloc(sizeof(double) * 3 * v->n);
         }
-        v->t = malloc(sizeof(double) * 3 * v->n);
+        v->t = bigmem_alloc(sizeof(double) * 3 * v->n);
         fail |= !v->Dinv || !v->mark || !v->list || !v->t || (l > 0 && (!v->A || !v->r || !v->z));
     }
     scatter_tables(h);
-    h->M1 = calloc(h->lv[1].n * NB * BS, sizeof(float));
-    h->M2 = calloc(h->lv[1].n * NB * BS, sizeof(float));
+    h->M1 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
+    h->M2 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
     fail |= !h->M1 || !h->M2;
     h->nc = (int)(3 * h->lv[nl - 1].n);
     h->C = malloc(sizeof(double) * h->nc * h->nc);
@@ -581,16 +583,16 @@ void mg_free(mg_hier *h)
         return;
     for (int l = 0; l < h->nlev; l++) {
         mg_level *v = &h->lv[l];
-        free(v->A);
-        free(v->Dinv);
-        free(v->r);
-        free(v->z);
-        free(v->t);
+        bigmem_free(v->A);
+        bigmem_free(v->Dinv);
+        bigmem_free(v->r);
+        bigmem_free(v->z);
+        bigmem_free(v->t);
         free(v->mark);
         free(v->list);
     }
-    free(h->M1);
-    free(h->M2);
+    bigmem_free(h->M1);
+    bigmem_free(h->M2);
     free(h->C);
     free(h->Q);
     free(h->cb);

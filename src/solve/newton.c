@@ -8,8 +8,18 @@
 #include <string.h>
 #include <stdio.h>
 
+#include "lattice/bigmem.h"
 #include "solve/mg.h"
 #include "solve/relax_impl.h"
+
+#include <time.h>
+
+static double nt_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 #define NEWTON_ETA 1e-3    /* inner CG: reduce max|r| by this factor per Newton step */
 #define NEWTON_KMAX 400    /* inner CG iteration cap */
@@ -18,7 +28,7 @@ static int ensure(relax_solver *s, df_error *e)
 {
     double **v[] = {&s->nr, &s->nz, &s->np, &s->nq, &s->ndx};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!*v[i] && !(*v[i] = calloc(s->n3, sizeof(double))))
+        if (!*v[i] && !(*v[i] = bigmem_alloc(s->n3 * sizeof(double))))
             return df_error_set(e, DF_EMEM, "relax: out of memory (Newton vectors)");
     if (!s->mg)
         return mg_create(s->L, &s->mg, e);
@@ -105,8 +115,11 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
     int rc = ensure(s, e);
     if (rc)
         return rc;
+    double t0 = nt_now();
+    memset(s->prof, 0, sizeof s->prof);
     if ((rc = mg_update(s->mg, L, e)))
         return rc;
+    s->prof[0] += nt_now() - t0;
     const int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
     double *x = L->x, *g = s->g, *gt = s->gt, *x0 = s->x0;
     double *r = s->nr, *z = s->nz, *q = s->np, *Hq = s->nq, *dx = s->ndx;
@@ -132,11 +145,15 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
         long inner0 = inner;
         region_axpby(R, -1.0, g, 0.0, r);
         memset(dx, 0, sizeof(double) * s->n3);
+        t0 = nt_now();
         mg_apply(s->mg, L, r, z);
+        s->prof[1] += nt_now() - t0;
         region_copy(R, z, q);
         double rz = region_dot(R, r, z);
         for (int k = 0; k < NEWTON_KMAX; k++) {
+            t0 = nt_now();
             lattice_hess_vec(L, x, q, Hq);
+            s->prof[2] += nt_now() - t0;
             nge++;
             double qHq = region_dot(R, q, Hq);
             if (!(qHq > 0.0) || !(rz > 0.0)) {
@@ -153,7 +170,9 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             inner++;
             if (region_max_norm(R, r) <= inner_tol)
                 break;
+            t0 = nt_now();
             mg_apply(s->mg, L, r, z);
+            s->prof[1] += nt_now() - t0;
             double rz_new = region_dot(R, r, z);
             region_axpby(R, 1.0, z, rz_new / rz, q);
             rz = rz_new;
@@ -167,7 +186,9 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             const double tolE = 1e-12 * fabs(E);
             for (int ls = 0; ls < 30; ls++) {
                 region_xpty(R, x0, t, dx, x);
+                t0 = nt_now();
                 Et = lat_kernel(L, LAT_OP_GRAD, x, NULL, gt, lo, hi);
+                s->prof[3] += nt_now() - t0;
                 nge++;
                 if (isfinite(Et) && Et <= E + 1e-4 * t * gp + tolE) {
                     ok = 1;
@@ -224,11 +245,16 @@ void newton_free(relax_solver *s)
 {
     mg_free(s->mg);
     s->mg = NULL;
-    free(s->nr);
-    free(s->nz);
-    free(s->np);
-    free(s->nq);
-    free(s->ndx);
+    bigmem_free(s->nr);
+    bigmem_free(s->nz);
+    bigmem_free(s->np);
+    bigmem_free(s->nq);
+    bigmem_free(s->ndx);
 }
 
 long relax_last_inner_iterations(const relax_solver *s) { return s->last_inner; }
+
+void relax_last_profile(const relax_solver *s, double t[4])
+{
+    memcpy(t, s->prof, sizeof s->prof);
+}

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "lattice/bigmem.h"
 #include "solve/region.h"
 #include "solve/relax_impl.h"
 
@@ -31,7 +32,7 @@ int relax_create(lattice *lat, relax_solver **out, df_error *e)
     s->n3 = n3;
     double **v[] = {&s->g, &s->gt, &s->d, &s->x0};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
-        *v[i] = calloc(n3, sizeof(double));
+        *v[i] = bigmem_alloc(n3 * sizeof(double));
         if (!*v[i]) {
             relax_free(s);
             return df_error_set(e, DF_EMEM, "relax: out of memory for %zu nodes", n3 / 3);
@@ -46,10 +47,10 @@ void relax_free(relax_solver *s)
     if (!s)
         return;
     newton_free(s);
-    free(s->g);
-    free(s->gt);
-    free(s->d);
-    free(s->x0);
+    bigmem_free(s->g);
+    bigmem_free(s->gt);
+    bigmem_free(s->d);
+    bigmem_free(s->x0);
     free(s);
 }
 

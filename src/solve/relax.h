@@ -59,5 +59,8 @@ double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3])
 
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
+/* FAST method: wall seconds of the last global solve in [0] preconditioner update,
+ * [1] V-cycles, [2] Hessian-vector products, [3] line-search gradients. */
+void relax_last_profile(const relax_solver *s, double t[4]);
 
 #endif

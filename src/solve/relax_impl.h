@@ -15,6 +15,7 @@ struct relax_solver {
     double *nr, *nz, *np, *nq, *ndx; /* Newton-Krylov work vectors (3n), lazily allocated */
     struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
     long last_inner;                 /* inner CG iterations of the last solve */
+    double prof[4];                  /* last FAST solve: seconds in mg_update, V-cycles, H v, line-search gradients */
 };
 
 int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
