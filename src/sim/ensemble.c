@@ -283,7 +283,10 @@ static int run_member(const char *dir, const ens_spec *sp, int i, int rank, ens_
         rc = fn(ctx, &p, mdir, 1, e);
         what = "resumed and finished";
     }
-    if (rc) {
+    if (rc == DF_EINTR) {
+        printf("ensemble: member %d/%d %s: interrupted, checkpoint written (rank %d)\n", i + 1, ens_n_members(sp), sub,
+               rank);
+    } else if (rc) {
         printf("ensemble: member %d/%d %s: FAILED (status %d, rank %d): %s\n", i + 1, ens_n_members(sp), sub, rc, rank,
                e ? e->msg : "");
     } else {
@@ -353,8 +356,8 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         return first_rc;
     }
     if (size == 1 && jobs == 1) {
-        int first_rc = 0;
-        for (int i = 0; i < n; i++) {
+        int first_rc = 0, i;
+        for (i = 0; i < n; i++) {
             df_error me;
             df_error_clear(&me);
             int rc = run_member(dir, sp, i, rank, fn, ctx, &me);
@@ -363,9 +366,16 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
                 if (e)
                     *e = me;
             }
-            if (rc == DF_EINTR || (stop && *stop))
+            if (rc == DF_EINTR || (stop && *stop)) {
+                i++;
                 break; /* interrupted: the member checkpointed; stop here */
+            }
         }
+        if (first_rc == DF_EINTR || (!first_rc && i < n))
+            first_rc = df_error_set(e, DF_EINTR,
+                                    "ensemble interrupted (%d of %d members done); continue with 'dryfrac resume %s' "
+                                    "or the same command",
+                                    i - (first_rc == DF_EINTR), n, dir);
         return first_rc;
     }
     /* master: local forked children (jobs) + remote ranks on request */
@@ -451,14 +461,22 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
     }
     free(pids);
     free(pidx);
-    if (first_rc && e && first_idx >= 0) {
+    if (first_rc == DF_EINTR) {
+        df_error_set(e, DF_EINTR,
+                     "ensemble interrupted (%d of %d members done, the running ones checkpointed); continue with "
+                     "'dryfrac resume %s' or the same command",
+                     done, n, dir);
+    } else if (first_rc && e && first_idx >= 0) {
         char sub[2048];
         df_params p;
         ens_member(sp, first_idx, &p, sub, sizeof sub, NULL);
         df_error_set(e, first_rc, "ensemble member %s failed with status %d (see its message above)", sub, first_rc);
     }
     if (!first_rc && done < n)
-        first_rc = df_error_set(e, DF_EINTR, "ensemble interrupted: %d of %d members done", done, n);
+        first_rc = df_error_set(e, DF_EINTR,
+                                "ensemble interrupted (%d of %d members done); continue with 'dryfrac resume %s' or "
+                                "the same command",
+                                done, n, dir);
     return first_rc;
 }
 
