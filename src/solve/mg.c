@@ -54,10 +54,22 @@ struct mg_hier {
     float st_c[LAT_NDIR][8][8][8];
     double k1, k2;
     long rows_rebuilt;
+    struct axis_tab *tab[MG_MAXLEV]; /* 3 per level (transfer to the next level) */
     int nu;
     double shift_rel, l1, omega;
     int project;
 };
+
+/* Per-axis transfer tables of level l (fine) -> l+1: for fine index f its coarse
+ * supports (1 or 2) and weights; for coarse index I its fine neighbourhood. */
+typedef struct axis_tab {
+    int ns[LAT_MAXROW], si[LAT_MAXROW][2];
+    double sw[LAT_MAXROW][2];
+    int nlo[LAT_MAXROW], nhi[LAT_MAXROW];
+    double nw[LAT_MAXROW][3];
+} axis_tab;
+
+static void axis_table(const mg_level *F, const mg_level *C, int c, struct axis_tab *t);
 
 static inline size_t lvnode(const mg_level *v, int X, int Y, int Z) { return (size_t)X + (size_t)v->s[0] * (Y + (size_t)v->s[1] * Z); }
 static inline void lvxyz(const mg_level *v, size_t i, int p[3])
@@ -522,6 +534,13 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     h->M1 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
     h->M2 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
     fail |= !h->M1 || !h->M2;
+    for (int l = 0; l + 1 < nl; l++) {
+        h->tab[l] = malloc(3 * sizeof(axis_tab));
+        fail |= !h->tab[l];
+        if (h->tab[l])
+            for (int c = 0; c < 3; c++)
+                axis_table(&h->lv[l], &h->lv[l + 1], c, &h->tab[l][c]);
+    }
     h->nc = (int)(3 * h->lv[nl - 1].n);
     h->C = malloc(sizeof(double) * h->nc * h->nc);
     h->cb = malloc(sizeof(double) * h->nc);
@@ -590,6 +609,7 @@ void mg_free(mg_hier *h)
         bigmem_free(v->t);
         free(v->mark);
         free(v->list);
+        free(h->tab[l]);
     }
     bigmem_free(h->M1);
     bigmem_free(h->M2);
@@ -734,6 +754,24 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const double *x,
                 size_t I = lvnode(v, X, Y, Z);
                 const float *A = v->A + I * NB * BS;
                 double a0 = 0, a1 = 0, a2 = 0;
+                if (X > 0 && X < sx - 1 && Y > 0 && Y < sy - 1 && Z > 0 && Z < sz - 1) {
+                    /* interior: all 27 neighbours, no checks */
+                    const double *xb = x + 3 * (I - 1 - (size_t)sx - (size_t)sx * sy);
+                    for (int oz = 0; oz < 3; oz++)
+                        for (int oy = 0; oy < 3; oy++) {
+                            const double *xv = xb + 3 * ((size_t)oy * sx + (size_t)oz * sx * sy);
+                            const float *B = A + (9 * oz + 3 * oy) * BS;
+                            for (int ox = 0; ox < 3; ox++, B += BS, xv += 3) {
+                                a0 += B[0] * xv[0] + B[1] * xv[1] + B[2] * xv[2];
+                                a1 += B[3] * xv[0] + B[4] * xv[1] + B[5] * xv[2];
+                                a2 += B[6] * xv[0] + B[7] * xv[1] + B[8] * xv[2];
+                            }
+                        }
+                    y[3 * I] = a0;
+                    y[3 * I + 1] = a1;
+                    y[3 * I + 2] = a2;
+                    continue;
+                }
                 for (int oz = -1; oz <= 1; oz++) {
                     if (Z + oz < 0 || Z + oz >= sz)
                         continue;
@@ -791,64 +829,88 @@ static void residual(mg_hier *h, const struct lattice *L, int l, const double *r
         t[i] = r[i] - t[i];
 }
 
+static void axis_table(const mg_level *F, const mg_level *C, int c, struct axis_tab *t)
+{
+    for (int f = 0; f < F->s[c]; f++) {
+        int I[2];
+        t->ns[f] = supp1(f, F->cz[c], I);
+        for (int k = 0; k < t->ns[f]; k++) {
+            t->si[f][k] = I[k];
+            t->sw[f][k] = w1(f, I[k], F->cz[c]);
+        }
+    }
+    for (int I = 0; I < C->s[c]; I++) {
+        int lo = F->cz[c] ? 2 * I - 1 : I, hi = F->cz[c] ? 2 * I + 1 : I;
+        if (lo < 0)
+            lo = 0;
+        if (hi > F->s[c] - 1)
+            hi = F->s[c] - 1;
+        t->nlo[I] = lo;
+        t->nhi[I] = hi;
+        for (int f = lo; f <= hi; f++)
+            t->nw[I][f - lo] = w1(f, I, F->cz[c]);
+    }
+}
+
 /* rc = P^T rf (gather over the fine neighbourhood of each coarse node) */
 static void restrict_(mg_hier *h, int l, const double *rf, double *rc)
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
+    const axis_tab *T = h->tab[l];
 #pragma omp parallel for schedule(static) if (C->n > 512)
-    for (size_t I = 0; I < C->n; I++) {
-        int P[3], lo[3], hi[3];
-        lvxyz(C, I, P);
-        for (int c = 0; c < 3; c++) {
-            lo[c] = F->cz[c] ? 2 * P[c] - 1 : P[c];
-            hi[c] = F->cz[c] ? 2 * P[c] + 1 : P[c];
-            if (lo[c] < 0)
-                lo[c] = 0;
-            if (hi[c] > F->s[c] - 1)
-                hi[c] = F->s[c] - 1;
-        }
-        double a0 = 0, a1 = 0, a2 = 0;
-        for (int fz = lo[2]; fz <= hi[2]; fz++)
-            for (int fy = lo[1]; fy <= hi[1]; fy++) {
-                double wyz = w1(fy, P[1], F->cz[1]) * w1(fz, P[2], F->cz[2]);
-                for (int fx = lo[0]; fx <= hi[0]; fx++) {
-                    double w = wyz * w1(fx, P[0], F->cz[0]);
-                    const double *q = rf + 3 * lvnode(F, fx, fy, fz);
-                    a0 += w * q[0];
-                    a1 += w * q[1];
-                    a2 += w * q[2];
-                }
+    for (int IZ = 0; IZ < C->s[2]; IZ++)
+        for (int IY = 0; IY < C->s[1]; IY++) {
+            double *out = rc + 3 * lvnode(C, 0, IY, IZ);
+            for (int IX = 0; IX < C->s[0]; IX++) {
+                double a0 = 0, a1 = 0, a2 = 0;
+                for (int fz = T[2].nlo[IZ]; fz <= T[2].nhi[IZ]; fz++)
+                    for (int fy = T[1].nlo[IY]; fy <= T[1].nhi[IY]; fy++) {
+                        double wyz = T[1].nw[IY][fy - T[1].nlo[IY]] * T[2].nw[IZ][fz - T[2].nlo[IZ]];
+                        const double *q = rf + 3 * lvnode(F, 0, fy, fz);
+                        for (int fx = T[0].nlo[IX]; fx <= T[0].nhi[IX]; fx++) {
+                            double w = wyz * T[0].nw[IX][fx - T[0].nlo[IX]];
+                            a0 += w * q[3 * fx];
+                            a1 += w * q[3 * fx + 1];
+                            a2 += w * q[3 * fx + 2];
+                        }
+                    }
+                out[3 * IX] = a0;
+                out[3 * IX + 1] = a1;
+                out[3 * IX + 2] = a2;
             }
-        rc[3 * I] = a0;
-        rc[3 * I + 1] = a1;
-        rc[3 * I + 2] = a2;
-    }
+        }
 }
 
 /* zf += P zc */
 static void prolong_add(mg_hier *h, int l, const double *zc, double *zf)
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
+    const axis_tab *T = h->tab[l];
 #pragma omp parallel for schedule(static) if (F->n > 4096)
-    for (size_t i = 0; i < F->n; i++) {
-        int p[3];
-        lvxyz(F, i, p);
-        int sx_[2], sy_[2], sz_[2];
-        int nx = supp1(p[0], F->cz[0], sx_), ny = supp1(p[1], F->cz[1], sy_), nz = supp1(p[2], F->cz[2], sz_);
-        double a0 = 0, a1 = 0, a2 = 0;
-        for (int a = 0; a < nz; a++)
-            for (int b = 0; b < ny; b++)
-                for (int c = 0; c < nx; c++) {
-                    double w = w1(p[0], sx_[c], F->cz[0]) * w1(p[1], sy_[b], F->cz[1]) * w1(p[2], sz_[a], F->cz[2]);
-                    const double *q = zc + 3 * lvnode(C, sx_[c], sy_[b], sz_[a]);
-                    a0 += w * q[0];
-                    a1 += w * q[1];
-                    a2 += w * q[2];
+    for (int z = 0; z < F->s[2]; z++)
+        for (int y = 0; y < F->s[1]; y++) {
+            double *out = zf + 3 * lvnode(F, 0, y, z);
+            for (int a = 0; a < T[2].ns[z]; a++)
+                for (int b = 0; b < T[1].ns[y]; b++) {
+                    const double wyz = T[2].sw[z][a] * T[1].sw[y][b];
+                    const double *q = zc + 3 * lvnode(C, 0, T[1].si[y][b], T[2].si[z][a]);
+                    for (int x = 0; x < F->s[0]; x++) {
+                        const int i0 = T[0].si[x][0], n = T[0].ns[x];
+                        double w0 = wyz * T[0].sw[x][0];
+                        double a0 = w0 * q[3 * i0], a1 = w0 * q[3 * i0 + 1], a2 = w0 * q[3 * i0 + 2];
+                        if (n == 2) {
+                            const int i1 = T[0].si[x][1];
+                            double w1v = wyz * T[0].sw[x][1];
+                            a0 += w1v * q[3 * i1];
+                            a1 += w1v * q[3 * i1 + 1];
+                            a2 += w1v * q[3 * i1 + 2];
+                        }
+                        out[3 * x] += a0;
+                        out[3 * x + 1] += a1;
+                        out[3 * x + 2] += a2;
+                    }
                 }
-        zf[3 * i] += a0;
-        zf[3 * i + 1] += a1;
-        zf[3 * i + 2] += a2;
-    }
+        }
 }
 
 static void vcycle(mg_hier *h, const struct lattice *L, int l, const double *r, double *z)
