@@ -649,22 +649,26 @@ static void mean_sem(const double *x, int n, double *mean, double *sem)
     *sem = sqrt(ss / (n - 1) / n);
 }
 
-/* Output times of the depth table: k * t_end/10 for k = 1..10 (at least dt apart). */
+/* Output times of the depth table: k * t_end/10 for k = 1..10, each rounded to a
+ * whole number of steps dt (so rows are states the run had), duplicates dropped,
+ * t_end last. */
 static int depth_times(const df_params *p, double *t, int max)
 {
     double T = p->time.t_end_h, dt = p->time.dt_h;
     int n = 0;
-    if (T <= 0) {
-        t[n++] = 0.0;
-        return n;
-    }
     for (int k = 1; k <= 10 && n < max; k++) {
-        double tk = T * k / 10.0;
-        if (n && tk - t[n - 1] < dt * (1 - 1e-9))
+        double tk = floor(T * k / 10.0 / dt + 0.5) * dt;
+        if (tk > T)
+            tk = T;
+        if (n && tk <= t[n - 1] + 1e-9 * dt)
             continue;
         t[n++] = tk;
     }
-    if (t[n - 1] != T && n < max)
+    if (n && t[n - 1] < T - 1e-9 * dt && n < max)
+        t[n++] = T;
+    else if (n)
+        t[n - 1] = T;
+    if (!n)
         t[n++] = T;
     return n;
 }
