@@ -54,6 +54,7 @@ double lat_kernel(const struct lattice *L, lat_op op, const double *x, const dou
 void lat_k0_apply(const struct lattice *L, const double *u, double *y);
 /* y = r - K0 u in one pass (r = NULL: y = K0 u); y must not alias r or u. */
 void lat_k0_residual(const struct lattice *L, const double *r, const double *u, double *y);
+void lat_k0_residual_f(const struct lattice *L, const float *r, const float *u, float *y);
 
 /* Clip a box to the lattice; returns 0 if empty. */
 int lat_clip_box(const struct lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3]);

@@ -22,8 +22,8 @@ typedef struct mg_level {
     size_t n;
     int cz[3];    /* axis coarsened between this level and the next */
     float *A;     /* levels >= 1: NB blocks of BS per node (single precision: preconditioner only) */
-    double *Dinv; /* BS per node */
-    double *r, *z, *t;
+    float *Dinv;  /* BS per node */
+    float *r, *z, *t; /* V-cycle vectors (single precision: a preconditioner) */
     uint8_t *mark;
     size_t *list;
     size_t nlist;
@@ -132,7 +132,7 @@ static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[
     return mask;
 }
 
-static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double kscale, double *Dinv)
+static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double kscale, float *Dinv)
 {
     double D[BS];
     memcpy(D, row + CENTRE * BS, sizeof D);
@@ -147,7 +147,7 @@ static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double ks
     double c00 = D[4] * D[8] - D[5] * D[7], c01 = D[5] * D[6] - D[3] * D[8], c02 = D[3] * D[7] - D[4] * D[6];
     double det = D[0] * c00 + D[1] * c01 + D[2] * c02;
     if (!(fabs(det) > 1e-300)) {
-        memset(Dinv, 0, sizeof(double) * BS);
+        memset(Dinv, 0, sizeof(float) * BS);
         for (int r = 0; r < 3; r++)
             Dinv[4 * r] = D[4 * r] > 0 ? 1.0 / D[4 * r] : 0.0;
         return;
@@ -431,18 +431,18 @@ static void project_rigid(const mg_hier *h, double *v)
 }
 
 /* z = pseudo-inverse of the coarsest operator applied to r: rigid-body modes
- * (its null space) are projected out of r and z. */
-static void solve_coarsest(mg_hier *h, const double *r_in, double *z)
+ * (its null space) are projected out of r and z (double precision inside). */
+static void solve_coarsest(mg_hier *h, const float *r_in, float *z_out)
 {
     int nc = h->nc;
     const double *C = h->C;
-    double *y = h->cb;
-    memcpy(z, r_in, sizeof(double) * nc);
+    double *y = h->cb, *z = h->cb + nc;
+    for (int i = 0; i < nc; i++)
+        z[i] = r_in[i];
     if (h->project)
         project_rigid(h, z);
-    const double *r = z;
     for (int i = 0; i < nc; i++) {
-        double s = r[i];
+        double s = z[i];
         for (int k = 0; k < i; k++)
             s -= C[i * nc + k] * y[k];
         y[i] = s / C[i * nc + i];
@@ -455,6 +455,8 @@ static void solve_coarsest(mg_hier *h, const double *r_in, double *z)
     }
     if (h->project)
         project_rigid(h, z);
+    for (int i = 0; i < nc; i++)
+        z_out[i] = (float)z[i];
 }
 
 int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
@@ -519,16 +521,15 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     int fail = 0;
     for (int l = 0; l < nl; l++) {
         mg_level *v = &h->lv[l];
-        v->Dinv = bigmem_alloc(sizeof(double) * BS * v->n);
+        v->Dinv = bigmem_alloc(sizeof(float) * BS * v->n);
         v->mark = calloc(v->n, 1);
         v->list = malloc(sizeof(size_t) * v->n);
-        if (l > 0) {
+        if (l > 0)
             v->A = bigmem_alloc(v->n * NB * BS * sizeof(float));
-            v->r = bigmem_alloc(sizeof(double) * 3 * v->n);
-            v->z = bigmem_alloc(sizeof(double) * 3 * v->n);
-        }
-        v->t = bigmem_alloc(sizeof(double) * 3 * v->n);
-        fail |= !v->Dinv || !v->mark || !v->list || !v->t || (l > 0 && (!v->A || !v->r || !v->z));
+        v->r = bigmem_alloc(sizeof(float) * 3 * v->n);
+        v->z = bigmem_alloc(sizeof(float) * 3 * v->n);
+        v->t = bigmem_alloc(sizeof(float) * 3 * v->n);
+        fail |= !v->Dinv || !v->mark || !v->list || !v->t || !v->r || !v->z || (l > 0 && !v->A);
     }
     scatter_tables(h);
     h->M1 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
@@ -543,7 +544,7 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     }
     h->nc = (int)(3 * h->lv[nl - 1].n);
     h->C = malloc(sizeof(double) * h->nc * h->nc);
-    h->cb = malloc(sizeof(double) * h->nc);
+    h->cb = malloc(sizeof(double) * 2 * h->nc);
     h->Q = malloc(sizeof(double) * 6 * h->nc);
     if (h->Q) { /* translations and infinitesimal rotations at the coarse nodes' lattice positions */
         mg_level *v = &h->lv[nl - 1];
@@ -739,11 +740,11 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
 }
 
 /* y = A_l x */
-static void apply_A(mg_hier *h, const struct lattice *L, int l, const double *x, double *y)
+static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, float *y)
 {
     mg_level *v = &h->lv[l];
     if (l == 0) {
-        lat_k0_apply(L, x, y);
+        lat_k0_residual_f(L, NULL, x, y);
         return;
     }
     const int sx = v->s[0], sy = v->s[1], sz = v->s[2];
@@ -756,10 +757,10 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const double *x,
                 double a0 = 0, a1 = 0, a2 = 0;
                 if (X > 0 && X < sx - 1 && Y > 0 && Y < sy - 1 && Z > 0 && Z < sz - 1) {
                     /* interior: all 27 neighbours, no checks */
-                    const double *xb = x + 3 * (I - 1 - (size_t)sx - (size_t)sx * sy);
+                    const float *xb = x + 3 * (I - 1 - (size_t)sx - (size_t)sx * sy);
                     for (int oz = 0; oz < 3; oz++)
                         for (int oy = 0; oy < 3; oy++) {
-                            const double *xv = xb + 3 * ((size_t)oy * sx + (size_t)oz * sx * sy);
+                            const float *xv = xb + 3 * ((size_t)oy * sx + (size_t)oz * sx * sy);
                             const float *B = A + (9 * oz + 3 * oy) * BS;
                             for (int ox = 0; ox < 3; ox++, B += BS, xv += 3) {
                                 a0 += B[0] * xv[0] + B[1] * xv[1] + B[2] * xv[2];
@@ -782,7 +783,7 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const double *x,
                             if (X + ox < 0 || X + ox >= sx)
                                 continue;
                             const float *B = A + offset_index(ox, oy, oz) * BS;
-                            const double *xv = x + 3 * lvnode(v, X + ox, Y + oy, Z + oz);
+                            const float *xv = x + 3 * lvnode(v, X + ox, Y + oy, Z + oz);
                             a0 += B[0] * xv[0] + B[1] * xv[1] + B[2] * xv[2];
                             a1 += B[3] * xv[0] + B[4] * xv[1] + B[5] * xv[2];
                             a2 += B[6] * xv[0] + B[7] * xv[1] + B[8] * xv[2];
@@ -796,14 +797,14 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const double *x,
 }
 
 /* z (+)= Dinv * r  (add = 0: assign) */
-static void jacobi(const mg_level *v, const double *r, double *z, int add)
+static void jacobi(const mg_level *v, const float *r, float *z, int add)
 {
 #pragma omp parallel for schedule(static) if (v->n > 4096)
     for (size_t i = 0; i < v->n; i++) {
-        const double *D = v->Dinv + BS * i, *ri = r + 3 * i;
-        double q0 = D[0] * ri[0] + D[1] * ri[1] + D[2] * ri[2];
-        double q1 = D[3] * ri[0] + D[4] * ri[1] + D[5] * ri[2];
-        double q2 = D[6] * ri[0] + D[7] * ri[1] + D[8] * ri[2];
+        const float *D = v->Dinv + BS * i, *ri = r + 3 * i;
+        float q0 = D[0] * ri[0] + D[1] * ri[1] + D[2] * ri[2];
+        float q1 = D[3] * ri[0] + D[4] * ri[1] + D[5] * ri[2];
+        float q2 = D[6] * ri[0] + D[7] * ri[1] + D[8] * ri[2];
         if (add) {
             z[3 * i] += q0;
             z[3 * i + 1] += q1;
@@ -816,11 +817,11 @@ static void jacobi(const mg_level *v, const double *r, double *z, int add)
     }
 }
 
-static void residual(mg_hier *h, const struct lattice *L, int l, const double *r, const double *z, double *t)
+static void residual(mg_hier *h, const struct lattice *L, int l, const float *r, const float *z, float *t)
 {
     mg_level *v = &h->lv[l];
     if (l == 0) {
-        lat_k0_residual(L, r, z, t);
+        lat_k0_residual_f(L, r, z, t);
         return;
     }
     apply_A(h, L, l, z, t);
@@ -853,20 +854,20 @@ static void axis_table(const mg_level *F, const mg_level *C, int c, struct axis_
 }
 
 /* rc = P^T rf (gather over the fine neighbourhood of each coarse node) */
-static void restrict_(mg_hier *h, int l, const double *rf, double *rc)
+static void restrict_(mg_hier *h, int l, const float *rf, float *rc)
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     const axis_tab *T = h->tab[l];
 #pragma omp parallel for schedule(static) if (C->n > 512)
     for (int IZ = 0; IZ < C->s[2]; IZ++)
         for (int IY = 0; IY < C->s[1]; IY++) {
-            double *out = rc + 3 * lvnode(C, 0, IY, IZ);
+            float *out = rc + 3 * lvnode(C, 0, IY, IZ);
             for (int IX = 0; IX < C->s[0]; IX++) {
                 double a0 = 0, a1 = 0, a2 = 0;
                 for (int fz = T[2].nlo[IZ]; fz <= T[2].nhi[IZ]; fz++)
                     for (int fy = T[1].nlo[IY]; fy <= T[1].nhi[IY]; fy++) {
                         double wyz = T[1].nw[IY][fy - T[1].nlo[IY]] * T[2].nw[IZ][fz - T[2].nlo[IZ]];
-                        const double *q = rf + 3 * lvnode(F, 0, fy, fz);
+                        const float *q = rf + 3 * lvnode(F, 0, fy, fz);
                         for (int fx = T[0].nlo[IX]; fx <= T[0].nhi[IX]; fx++) {
                             double w = wyz * T[0].nw[IX][fx - T[0].nlo[IX]];
                             a0 += w * q[3 * fx];
@@ -882,18 +883,18 @@ static void restrict_(mg_hier *h, int l, const double *rf, double *rc)
 }
 
 /* zf += P zc */
-static void prolong_add(mg_hier *h, int l, const double *zc, double *zf)
+static void prolong_add(mg_hier *h, int l, const float *zc, float *zf)
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     const axis_tab *T = h->tab[l];
 #pragma omp parallel for schedule(static) if (F->n > 4096)
     for (int z = 0; z < F->s[2]; z++)
         for (int y = 0; y < F->s[1]; y++) {
-            double *out = zf + 3 * lvnode(F, 0, y, z);
+            float *out = zf + 3 * lvnode(F, 0, y, z);
             for (int a = 0; a < T[2].ns[z]; a++)
                 for (int b = 0; b < T[1].ns[y]; b++) {
                     const double wyz = T[2].sw[z][a] * T[1].sw[y][b];
-                    const double *q = zc + 3 * lvnode(C, 0, T[1].si[y][b], T[2].si[z][a]);
+                    const float *q = zc + 3 * lvnode(C, 0, T[1].si[y][b], T[2].si[z][a]);
                     for (int x = 0; x < F->s[0]; x++) {
                         const int i0 = T[0].si[x][0], n = T[0].ns[x];
                         double w0 = wyz * T[0].sw[x][0];
@@ -913,7 +914,7 @@ static void prolong_add(mg_hier *h, int l, const double *zc, double *zf)
         }
 }
 
-static void vcycle(mg_hier *h, const struct lattice *L, int l, const double *r, double *z)
+static void vcycle(mg_hier *h, const struct lattice *L, int l, const float *r, float *z)
 {
     mg_level *v = &h->lv[l];
     if (l == h->nlev - 1) {
@@ -936,7 +937,18 @@ static void vcycle(mg_hier *h, const struct lattice *L, int l, const double *r, 
     }
 }
 
-void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z) { vcycle(h, L, 0, r, z); }
+void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z)
+{
+    mg_level *v = &h->lv[0];
+    const size_t n3 = 3 * v->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n3; i++)
+        v->r[i] = (float)r[i];
+    vcycle(h, L, 0, v->r, v->z);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n3; i++)
+        z[i] = v->z[i];
+}
 
 int mg_levels(const mg_hier *h) { return h->nlev; }
 long mg_rows_rebuilt(const mg_hier *h) { return h->rows_rebuilt; }
@@ -946,9 +958,9 @@ size_t mg_bytes(const mg_hier *h)
     size_t b = sizeof *h + (size_t)h->nc * h->nc * 8 + h->nslots;
     for (int l = 0; l < h->nlev; l++) {
         const mg_level *v = &h->lv[l];
-        b += v->n * (BS * 8 + 1 + sizeof(size_t) + 3 * 8) + (l == 1 ? 2 * v->n * NB * BS * sizeof(float) : 0);
+        b += v->n * (BS * 4 + 1 + sizeof(size_t) + 3 * 3 * 4) + (l == 1 ? 2 * v->n * NB * BS * sizeof(float) : 0);
         if (l > 0)
-            b += v->n * (NB * BS * sizeof(float) + 6 * 8);
+            b += v->n * (NB * BS * sizeof(float));
     }
     return b;
 }
