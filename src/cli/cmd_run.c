@@ -62,16 +62,34 @@ int cmd_run(int argc, char **argv)
     if (!o.n_sweep) {
         rc = run_one(&o.params, o.out_dir, &e);
     } else {
+        /* DIR/sweep.tsv (key value subdir), as 'water' writes it, for the figures */
+        FILE *f = outdir_open(o.out_dir, "sweep.tsv", "w", &e);
+        rc = f ? DF_OK : e.code;
+        if (f)
+            fprintf(f, "key\tvalue\tsubdir\n");
         for (int i = 0; i < o.n_sweep && !rc; i++) {
             df_params p = o.params;
             char assign[256], name[256], sub[8192];
             snprintf(assign, sizeof assign, "%s=%s", o.sweep_key, o.sweep_values[i]);
             cli_sweep_dirname(&o, i, name, sizeof name);
+            if (strchr(name, '/')) {
+                rc = df_error_set(&e, DF_EINPUT, "--sweep value '%s' cannot name a directory", o.sweep_values[i]);
+                break;
+            }
             if ((rc = params_set(&p, assign, &e)) || (rc = params_validate(&p, &e)) ||
                 (rc = outdir_path(sub, sizeof sub, o.out_dir, name, &e)) || (rc = outdir_prepare(sub, 1, &e)))
                 break;
             fprintf(stderr, "run: %s\n", name);
             rc = run_one(&p, sub, &e);
+            if (!rc) {
+                fprintf(f, "%s\t%s\t%s\n", o.sweep_key, o.sweep_values[i], name);
+                fflush(f);
+            }
+        }
+        if (f) {
+            int rc2 = outdir_close(f, "sweep.tsv", rc ? NULL : &e);
+            if (!rc)
+                rc = rc2;
         }
     }
     if (rc == DF_EINPUT && !existed)

@@ -70,6 +70,7 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->max_iter = p->elastic.max_iter;
     o->safety_c = 0.1;
     o->window0 = 3;
+    o->window_max_frac = 0.1;
 }
 
 int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, frac_state **out, df_error *e)
@@ -352,6 +353,9 @@ int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e)
     double t0 = progress_now();
     int rc = relax_solve(f->solver, &ro, &rs, e);
     f->st.wall_global += progress_now() - t0;
+#ifdef FRAC_DEBUG
+    fprintf(stderr, "  global tol %.3g: %.2f ms, %ld it\n", tol, 1e3 * (progress_now() - t0), rs.iterations);
+#endif
     if (rc)
         return rc;
     f->st.iterations += rs.iterations;
@@ -370,6 +374,10 @@ static int relax_box(frac_state *f, const int lo[3], const int hi[3], double tol
     double t0 = progress_now();
     int rc = relax_solve_box(f->solver, lo, hi, &ro, &rs, e);
     f->st.wall_box += progress_now() - t0;
+#ifdef FRAC_DEBUG
+    fprintf(stderr, "  box %dx%dx%d: %.2f ms, %ld it, res %.3g\n", hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1,
+            1e3 * (progress_now() - t0), rs.iterations, rs.max_residual);
+#endif
     if (rc)
         return rc;
     f->st.relax_box++;
@@ -493,7 +501,7 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
     int have_box = 0, w = f->opt.window0;
     int blo[3] = {0, 0, 0}, bhi[3] = {0, 0, 0};
     size_t last = SIZE_MAX;
-    const double vol_max = 0.25 * (double)f->nn;
+    const double vol_max = f->opt.window_max_frac * (double)f->nn;
     for (;;) {
         double m1, m2;
         size_t s1, s2;
@@ -513,12 +521,18 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
 #endif
         if (R > target) {
             /* not certified: grow the window if its boundary is what is too large, else finish globally */
-            if (have_box && shell_residual(f, blo, bhi) > target) {
+            double sh = have_box ? shell_residual(f, blo, bhi) : 0.0;
+            if (have_box && sh > target) {
+                /* the boundary residual of a window of half-width w decays ~ w^-2
+                 * (measured, docs/fracture.md): jump to the predicted width */
+                int w2 = (int)ceil(1.2 * w * sqrt(sh / target));
+                if (w2 < 2 * w)
+                    w2 = 2 * w;
                 int lo[3], hi[3];
-                window(f, last, 2 * w, lo, hi);
+                window(f, last, w2, lo, hi);
                 if (box_volume(lo, hi) <= vol_max && (lo[0] != blo[0] || lo[1] != blo[1] || lo[2] != blo[2] ||
                                                       hi[0] != bhi[0] || hi[1] != bhi[1] || hi[2] != bhi[2])) {
-                    w *= 2;
+                    w = w2;
                     memcpy(blo, lo, sizeof lo);
                     memcpy(bhi, hi, sizeof hi);
                     f->st.window_grows++;

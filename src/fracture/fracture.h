@@ -24,11 +24,12 @@ typedef struct frac_options {
     long max_iter;     /* cap of one solve */
     double safety_c;   /* decision accepted when max residual <= max(tol_force, safety_c * gap) */
     int window0;       /* initial half-width of the local window around a broken spring (nodes) */
+    double window_max_frac; /* a window larger than this fraction of the nodes is replaced by a global solve */
     int verify;        /* 1: after every accepted fast decision, check it against an exact global solve */
     int check_energy;  /* 1: record energy before each break and after its re-equilibration */
 } frac_options;
 
-/* Fill defaults from the run parameters (safety_c = 0.1, window0 = 3). */
+/* Fill defaults from the run parameters (safety_c = 0.1, window0 = 3, window_max_frac = 0.1). */
 void frac_options_from_params(frac_options *o, const df_params *p);
 
 typedef struct frac_stats {

@@ -14,6 +14,7 @@
 
 #include "io/crack_out.h"
 #include "io/outdir.h"
+#include "io/vtk.h"
 #include "sim/checkpoint.h"
 
 #define T_EPS 1e-9
@@ -115,6 +116,12 @@ static int write_snapshot(struct sim *s, df_error *e)
 {
     double t0 = progress_now();
     int rc = crack_out_snapshot(s->dir, s->t_h, s->lat, s->frac, s->p.elastic.F_c, 0.3, e);
+    if (!rc) {
+        char name[64], path[SIM_DIR_MAX + 64];
+        snprintf(name, sizeof name, "lattice_%g.vtu", s->t_h);
+        if (!(rc = outdir_path(path, sizeof path, s->dir, name, e)))
+            rc = vtk_write_lattice(path, s->lat, NULL, 0.3 * s->p.elastic.F_c, e);
+    }
     s->wall_output += progress_now() - t0;
     return rc;
 }

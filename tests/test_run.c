@@ -1,0 +1,160 @@
+/* test_run.c — the coupled time loop (Sec. II.D) on a small lattice: initial
+ * surface breaks (1 % of the Z = 0 springs, t = 0), after every step no spring
+ * over F_c and equilibrium to tol_force, broken springs carry no force, the water
+ * field identical with and without cracks, outputs consistent, determinism. */
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "check.h"
+#include "io/outdir.h"
+#include "sim/sim.h"
+
+static void small(df_params *p, int n)
+{
+    params_default(p);
+    p->lattice.N_x = p->lattice.N_y = p->lattice.N_z = n;
+    p->time.dt_h = 1.0;
+    p->time.t_end_h = 140.0;
+    p->run.stats_every_h = 10.0;
+    p->run.checkpoint_every_h = 0;
+    p->run.n_vtk_times = 1;
+    p->run.vtk_times_h[0] = 100.0;
+    p->water.profile_every_h = 50.0;
+}
+
+static struct sim *start(const df_params *p, const char *dir)
+{
+    df_error e;
+    if (outdir_prepare(dir, 1, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        exit(1);
+    }
+    struct sim *s = NULL;
+    if (sim_create(p, dir, &s, &e)) {
+        fprintf(stderr, "sim_create: %s\n", e.msg);
+        exit(1);
+    }
+    s->quiet = 1;
+    return s;
+}
+
+static long count_lines(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return -1;
+    long n = 0;
+    int c;
+    while ((c = fgetc(f)) != EOF)
+        n += c == '\n';
+    fclose(f);
+    return n;
+}
+
+static int same_file(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb;
+    while (same) {
+        int ca = fgetc(fa), cb = fgetc(fb);
+        if (ca != cb)
+            same = 0;
+        if (ca == EOF || cb == EOF)
+            break;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
+}
+
+int main(void)
+{
+    df_error e;
+    df_params p, q;
+    small(&p, 10);
+    q = p;
+    q.elastic.F_c = 1e9; /* no cracks beyond the initial ones */
+    struct sim *a = start(&p, "/tmp/dryfrac_test_run_a"), *b = start(&q, "/tmp/dryfrac_test_run_b");
+
+    /* t = 0: round(1 % of the top-plane springs) broken, all in the top plane */
+    int sx, sy, sz;
+    lattice_dims(a->lat, &sx, &sy, &sz);
+    long n_top = 2L * (sx - 1) * sy + 2L * (sx - 1) * (sy - 1);
+    CHECK(a->n_initial == (long)floor(0.01 * n_top + 0.5), "initial breaks %ld of %ld", a->n_initial, n_top);
+    CHECK((long)lattice_n_broken(a->lat) == a->n_initial, "broken %zu", lattice_n_broken(a->lat));
+    for (size_t sid = 0; sid < lattice_n_slots(a->lat); sid++)
+        if (lattice_is_broken(a->lat, sid)) {
+            int X, Y, Z, d;
+            lattice_spring_ends(a->lat, sid, &X, &Y, &Z, &d);
+            CHECK(Z == 0 && LAT_DIR[d][2] == 0, "initial break %zu not in the top plane", sid);
+        }
+
+    long steps_with_breaks = 0;
+    size_t nslots = lattice_n_slots(a->lat);
+    uint8_t *was = calloc(nslots, 1);
+    while (a->step < a->n_steps) {
+        long before = a->n_breaks;
+        CHECK(sim_step(a, &e) == DF_OK, "step: %s", e.msg);
+        CHECK(sim_step(b, &e) == DF_OK, "step: %s", e.msg);
+        steps_with_breaks += a->n_breaks > before;
+        /* water field identical bit for bit with and without cracks */
+        CHECK(memcmp(water_theta_nodes(a->water), water_theta_nodes(b->water), (size_t)sz * sizeof(double)) == 0,
+              "water differs at step %ld", a->step);
+        /* no spring over F_c (tension), equilibrium to tol_force */
+        double fmax = -1e300;
+        for (size_t sid = 0; sid < nslots; sid++) {
+            if (!lattice_slot_valid(a->lat, sid))
+                continue;
+            double f = lattice_spring_force(a->lat, sid);
+            if (f > fmax)
+                fmax = f;
+            if (lattice_is_broken(a->lat, sid)) {
+                CHECK(f == 0.0, "broken spring %zu carries %.3g", sid, f);
+                was[sid] = 1;
+            } else {
+                CHECK(!was[sid], "spring %zu healed", sid);
+            }
+        }
+        CHECK(fmax <= p.elastic.F_c, "step %ld: max tension %.6g F_c", a->step, fmax / p.elastic.F_c);
+        CHECK(lattice_max_residual(a->lat) <= p.elastic.tol_force, "step %ld: residual %.3g", a->step,
+              lattice_max_residual(a->lat));
+    }
+    printf("10^3 to %g h: %ld breaks (+%ld initial) in %ld steps with breaks\n", p.time.t_end_h, a->n_breaks, a->n_initial,
+           steps_with_breaks);
+    CHECK(a->n_breaks > 20, "the run must crack (%ld breaks)", a->n_breaks);
+    CHECK(b->n_breaks == 0, "F_c = 1e9 must not crack (%ld)", b->n_breaks);
+    long nbroken = (long)lattice_n_broken(a->lat);
+    CHECK(nbroken == a->n_breaks + a->n_initial, "broken %ld vs counted %ld", nbroken, a->n_breaks + a->n_initial);
+    long lay = 0;
+    for (int Z = 0; Z < a->n_layers; Z++)
+        lay += a->layer_broken[Z];
+    CHECK(lay == nbroken, "layer counts %ld vs %ld", lay, nbroken);
+    CHECK(sim_finish(a, &e) == DF_OK, "%s", e.msg);
+    CHECK(sim_finish(b, &e) == DF_OK, "%s", e.msg);
+    sim_free(a);
+    sim_free(b);
+    free(was);
+    /* outputs: one cracks.tsv row per broken spring (+ header); depth_stats rows */
+    CHECK(count_lines("/tmp/dryfrac_test_run_a/cracks.tsv") == nbroken + 1, "cracks.tsv rows");
+    CHECK(count_lines("/tmp/dryfrac_test_run_a/depth_stats.tsv") == 1 + 15L * (p.lattice.N_z + 1), "depth_stats rows %ld",
+          count_lines("/tmp/dryfrac_test_run_a/depth_stats.tsv"));
+    CHECK(count_lines("/tmp/dryfrac_test_run_a/front.tsv") == 1 + 15, "front rows");
+    CHECK(outdir_exists("/tmp/dryfrac_test_run_a/springs_100.tsv") && outdir_exists("/tmp/dryfrac_test_run_a/nodes_100.tsv") &&
+              outdir_exists("/tmp/dryfrac_test_run_a/lattice_100.vtu"),
+          "snapshot at 100 h");
+    CHECK(same_file("/tmp/dryfrac_test_run_a/water_mass.tsv", "/tmp/dryfrac_test_run_b/water_mass.tsv"),
+          "water_mass.tsv identical with and without cracks");
+
+    /* determinism: the same run again, and in the exact path; compare */
+    struct sim *c = start(&p, "/tmp/dryfrac_test_run_c");
+    CHECK(sim_run(c, &e) == DF_OK, "%s", e.msg);
+    CHECK(sim_finish(c, &e) == DF_OK, "%s", e.msg);
+    sim_free(c);
+    CHECK(same_file("/tmp/dryfrac_test_run_a/cracks.tsv", "/tmp/dryfrac_test_run_c/cracks.tsv"), "rerun: cracks.tsv differs");
+    CHECK(same_file("/tmp/dryfrac_test_run_a/depth_stats.tsv", "/tmp/dryfrac_test_run_c/depth_stats.tsv"),
+          "rerun: depth_stats.tsv differs");
+    CHECK_DONE("test_run");
+}
