@@ -3,8 +3,11 @@
  * bad file gives dryfrac's one-line message instead of a library traceback. */
 #include "h5.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
 
@@ -28,6 +31,71 @@ hid_t h5_create(const char *path, df_error *e)
     if (f < 0)
         df_error_set(e, DF_EIO, "cannot create HDF5 file '%s'", path);
     return f;
+}
+
+hid_t h5_create_mem(const char *name, df_error *e)
+{
+    h5_quiet();
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    /* default (earliest) format: superblock v0 has no "open for writing" flag, which
+     * the image of a still-open file would otherwise carry; dryfrac checksums the data */
+    if (fapl < 0 || H5Pset_fapl_core(fapl, 1 << 20, 0) < 0) {
+        if (fapl >= 0)
+            H5Pclose(fapl);
+        df_error_set(e, DF_EIO, "HDF5: cannot set up an in-memory file");
+        return H5I_INVALID_HID;
+    }
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    if (fcpl >= 0)
+        H5Pset_obj_track_times(fcpl, 0); /* root group without a time stamp */
+    hid_t f = H5Fcreate(name, H5F_ACC_TRUNC, fcpl >= 0 ? fcpl : H5P_DEFAULT, fapl);
+    if (fcpl >= 0)
+        H5Pclose(fcpl);
+    H5Pclose(fapl);
+    if (f < 0)
+        df_error_set(e, DF_EIO, "HDF5: cannot create an in-memory file for '%s'", name);
+    return f;
+}
+
+int h5_close_to_file(hid_t f, const char *path, df_error *e)
+{
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) {
+        H5Fclose(f);
+        return df_error_set(e, DF_EIO, "HDF5: cannot flush the in-memory image of '%s'", path);
+    }
+    ssize_t n = H5Fget_file_image(f, NULL, 0);
+    unsigned char *buf = n > 0 ? malloc((size_t)n) : NULL;
+    if (!buf || H5Fget_file_image(f, buf, (size_t)n) != n) {
+        free(buf);
+        H5Fclose(f);
+        return df_error_set(e, n > 0 ? DF_EMEM : DF_EIO, "HDF5: cannot get the image of '%s'", path);
+    }
+    H5Fclose(f);
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0) {
+        free(buf);
+        return df_error_set(e, DF_EIO, "cannot create '%s': %s", path, strerror(errno));
+    }
+    size_t done = 0;
+    int err = 0;
+    while (done < (size_t)n) {
+        ssize_t w = write(fd, buf + done, (size_t)n - done);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            err = w < 0 ? errno : ENOSPC;
+            break;
+        }
+        done += (size_t)w;
+    }
+    if (!err && fsync(fd))
+        err = errno;
+    if (close(fd) && !err)
+        err = errno;
+    free(buf);
+    if (err)
+        return df_error_set(e, DF_EIO, "error writing '%s': %s", path, strerror(err));
+    return DF_OK;
 }
 
 hid_t h5_open_ro(const char *path, df_error *e)

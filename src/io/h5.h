@@ -13,6 +13,12 @@
 
 /* Create (truncate) path for writing; H5I_INVALID_HID with e set on failure. */
 hid_t h5_create(const char *path, df_error *e);
+/* An HDF5 file held in memory only (core driver, no backing store): HDF5 never
+ * writes to disk, so a full disk cannot leave the library with a half-closed file. */
+hid_t h5_create_mem(const char *name, df_error *e);
+/* Close an h5_create_mem file and write its image to path (O_TRUNC, every write
+ * checked, fsync). DF_EIO (e.g. disk full) leaves a partial path for the caller to remove. */
+int h5_close_to_file(hid_t f, const char *path, df_error *e);
 /* Open path read-only; fails (DF_EINPUT) if it is not an HDF5 file. */
 hid_t h5_open_ro(const char *path, df_error *e);
 /* Close a file; reports a failure to flush (e.g. disk full) as DF_EIO. */

@@ -230,7 +230,9 @@ static int write_kv_group_i64(hid_t f, const char *group, const ckpt_i64 *kv, in
 
 int ckpt_file_write_path(const char *path, const ckpt_data *d, df_error *e)
 {
-    hid_t f = h5_create(path, e);
+    /* built in memory, then written with plain checked write()s + fsync: a full disk
+     * is an ordinary write error, never a half-closed HDF5 file */
+    hid_t f = h5_create_mem(path, e);
     if (f < 0)
         return e ? e->code : DF_EIO;
     int rc = DF_OK;
@@ -287,8 +289,11 @@ int ckpt_file_write_path(const char *path, const ckpt_data *d, df_error *e)
 out:
     if (g >= 0)
         H5Gclose(g);
-    int rc2 = h5_close(f, path, rc ? NULL : e);
-    return rc ? rc : rc2;
+    if (rc) {
+        H5Fclose(f);
+        return rc;
+    }
+    return h5_close_to_file(f, path, e);
 }
 
 static int fsync_path(const char *path, int dir, df_error *e)
@@ -323,9 +328,7 @@ int ckpt_file_write(const char *dir, const ckpt_data *d, df_error *e)
     if (snprintf(tmp, sizeof tmp, "%s/%s", dir, CKPT_TMP) >= (int)sizeof tmp ||
         snprintf(dst, sizeof dst, "%s/%s", dir, CKPT_FILE) >= (int)sizeof dst)
         return df_error_set(e, DF_EINPUT, "path too long: %s/%s", dir, CKPT_FILE);
-    int rc = ckpt_file_write_path(tmp, d, e);
-    if (!rc)
-        rc = fsync_path(tmp, 0, e);
+    int rc = ckpt_file_write_path(tmp, d, e); /* includes the fsync of tmp */
     if (rc) {
         unlink(tmp);
         return rc;
