@@ -15,6 +15,19 @@ typedef struct big_head {
     size_t len;
 } big_head;
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BIGMEM_PLAIN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define BIGMEM_PLAIN 1
+#endif
+
+#ifdef BIGMEM_PLAIN /* AddressSanitizer builds: plain heap, so bounds are checked */
+void *bigmem_alloc(size_t n) { return calloc(n ? n : 1, 1); }
+void bigmem_free(void *p) { free(p); }
+#else
 void *bigmem_alloc(size_t n)
 {
     if (n == 0)
@@ -40,3 +53,4 @@ void bigmem_free(void *p)
     big_head *h = (big_head *)((uintptr_t)p - sizeof(big_head));
     munmap(h->base, h->len);
 }
+#endif
