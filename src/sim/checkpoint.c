@@ -185,6 +185,8 @@ uint64_t ckpt_checksum(const ckpt_data *d)
                 if (!done[i] && (best < 0 || strcmp(nm, bn) < 0))
                     best = i;
             }
+            if (best < 0)
+                break;
             done[best] = 1;
             if (l == 0) {
                 fnv_str(&h, d->cursors[best].name);
@@ -205,6 +207,8 @@ uint64_t ckpt_checksum(const ckpt_data *d)
         for (int i = 0; i < d->n_arrays; i++)
             if (!done[i] && (best < 0 || strcmp(d->arrays[i].name, d->arrays[best].name) < 0))
                 best = i;
+        if (best < 0)
+            break;
         done[best] = 1;
         fnv_str(&h, d->arrays[best].name);
         fnv_u64(&h, d->arrays[best].n);
