@@ -700,7 +700,7 @@ int ens_aggregate(const char *dir, const ens_spec *sp, df_error *e)
         if ((rc = ens_member(sp, k * ns, &p, sub, sizeof sub, e)))
             goto out;
         int nl = p.lattice.N_z + 1;
-        double tt[16];
+        double tt[16] = {0};
         int nt = depth_times(&p, tt, 16);
         free(cum);
         cum = calloc((size_t)nt * (size_t)nl * (size_t)ns, sizeof *cum);
