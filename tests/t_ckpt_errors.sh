@@ -52,6 +52,7 @@ mk noparams; rm "$T/noparams/params.ini"; expect_refusal noparams "not a dryfrac
 mk seed; sed -i 's/^seed = 1$/seed = 2/' "$T/seed/params.ini"; expect_refusal seed "run.seed differs"
 mk dg; sed -i 's/^d_g = .*/d_g = 0.1/' "$T/dg/params.ini"; expect_refusal dg "water.d_g differs"
 mk shortout; truncate -s 10 "$T/shortout/cracks.tsv"; expect_refusal shortout "fewer than"
+mk noout; rm "$T/noout/depth_stats.tsv"; expect_refusal noout "depth_stats.tsv is missing"
 rm -rf "$T/missing"; mkdir -p "$T/missing"; expect_refusal missing "not a dryfrac run directory"
 
 if [ $have_h5py -eq 1 ]; then

@@ -677,6 +677,11 @@ int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, df_error *e)
         if ((rc = ckpt_get_cursor(d, need[i], &off, e)))
             goto fail;
         long have = file_bytes(dir, need[i]);
+        if (have < 0) {
+            rc = df_error_set(e, DF_EINPUT, "resume: %s/%s is missing (the checkpoint recorded %lld bytes of it)", dir,
+                              need[i], (long long)off);
+            goto fail;
+        }
         if (have < off) {
             rc = df_error_set(e, DF_EINPUT,
                               "resume: %s/%s has %ld bytes, fewer than the %lld the checkpoint recorded (modified "
