@@ -16,6 +16,9 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "io/outdir.h"
 #include "sim/checkpoint.h"
@@ -330,6 +333,13 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
     int n = ens_n_members(sp);
     if (jobs < 1)
         jobs = 1;
+#ifdef _OPENMP
+    /* several members at once and no thread count given (run.threads = 0, no
+     * OMP_NUM_THREADS): one thread per member instead of all cores each; results do
+     * not depend on it, params.ini is not changed */
+    if ((size > 1 || jobs > 1) && sp->base.run.threads == 0 && !getenv("OMP_NUM_THREADS"))
+        omp_set_num_threads(1);
+#endif
     if (size > 1 && rank > 0) {
         /* worker: ask rank 0 for members until it says stop */
         int msg[2] = {-1, 0}, first_rc = 0;
