@@ -1,7 +1,8 @@
 #!/bin/sh
-# demo.sh — the README's first command: the default job and its figures in out/demo.
+# demo.sh — the README's first command: a small real coupled run (20^3 lattice,
+# the paper's Table I parameters otherwise, 0 -> 200 h) and all its figures in out/demo.
 set -e
 BUILD=${1:-build}
-$BUILD/dryfrac water -o out/demo --force
+$BUILD/dryfrac run -s lattice.N_x=20 -s lattice.N_y=20 -s lattice.N_z=20 -o out/demo --force
 $BUILD/dryfrac figures out/demo
 echo "figures in out/demo/figures/"

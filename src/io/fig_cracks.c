@@ -16,6 +16,22 @@
 
 static const char *FIGC_TERM = "set encoding utf8\nset grid\n";
 
+
+/* dir as a gnuplot single-quoted enhanced-text title: '_' -> '\_', no quotes */
+static const char *figc_esc(const char *in, char *out, size_t n)
+{
+    size_t j = 0;
+    for (size_t i = 0; in[i] && j + 3 < n; i++) {
+        if (in[i] == '\'')
+            continue;
+        if (in[i] == '_' || in[i] == '^' || in[i] == '{' || in[i] == '}')
+            out[j++] = '\\';
+        out[j++] = in[i];
+    }
+    out[j] = '\0';
+    return out;
+}
+
 /* --- small TSV reader: numeric rows after one header line ----------------- */
 
 typedef struct figc_table {
@@ -158,7 +174,8 @@ static int fig_crack_t(const char *dir, const char *fd, const figc_depth *d, con
         return -1;
     fprintf(f, "set terminal pngcairo enhanced size 900,650 font 'DejaVu Sans,12'\n%s", FIGC_TERM);
     fprintf(f, "set output 'crack_t.png'\nset xlabel 'z [cm]'\nset ylabel 'cumulative broken springs per cross-section'\n");
-    fprintf(f, "set title 'Fig. crack\\_t: %s (%dx%dx%d)'\nset xrange [0:%g]\nset key top right\n", dir, p->lattice.N_x,
+    char esc[1024];
+    fprintf(f, "set title 'Fig. crack\\_t: %s (%dx%dx%d)'\nset xrange [0:%g]\nset key top right\n", figc_esc(dir, esc, sizeof esc), p->lattice.N_x,
             p->lattice.N_y, p->lattice.N_z, p->lattice.L_z);
     fprintf(f, "plot ");
     for (int k = 0; k < ns; k++)
@@ -200,7 +217,8 @@ static int fig_crack_water(const char *fd, const char *dir, const figc_depth *d,
     if (!(f = figc_open(fd, "crack_water.gp", e)))
         return -1;
     fprintf(f, "set terminal pngcairo enhanced size 900,1200 font 'DejaVu Sans,11'\n%s", FIGC_TERM);
-    fprintf(f, "set output 'crack_water.png'\nset multiplot layout 3,1 title 'Fig. crack\\_water: %s'\n", dir);
+    char esc[1024];
+    fprintf(f, "set output 'crack_water.png'\nset multiplot layout 3,1 title 'Fig. crack\\_water: %s'\n", figc_esc(dir, esc, sizeof esc));
     fprintf(f, "set xlabel 't [h]'\nset ylabel 'z [cm]'\nset yrange [%g:0] reverse\nset xrange [0:%g]\n", p->lattice.L_z,
             d->t[d->nt - 1]);
     fprintf(f, "set yrange [%g:0]\nset palette gray negative\nunset grid\n", p->lattice.L_z);
@@ -417,10 +435,11 @@ static int fig_crack_p(const char *dir, const char *fd, const df_params *p, cons
         return -1;
     if (!(f = figc_open(fd, "crack_p.gp", e)))
         return -1;
+    char esc[1024];
     fprintf(f, "set terminal pngcairo enhanced size 900,1700 font 'DejaVu Sans,10'\n%s", FIGC_TERM);
     fprintf(f, "set output 'crack_p.png'\nunset grid\nset size ratio -1\n"
                "set multiplot layout 4,2 title 'Fig. crack\\_p: %s, broken in-plane springs (crack traces) up to t = %g h'\n",
-            dir, tmax);
+            figc_esc(dir, esc, sizeof esc), tmax);
     fprintf(f, "set xrange [0:%g]\nset yrange [0:%g]\nset xlabel 'x [cm]'\nset ylabel 'y [cm]'\n", p->lattice.L_x,
             p->lattice.L_y);
     for (int k = 0; k < n; k++)
@@ -442,9 +461,20 @@ static double figc_snapshot_time(const char *dir, double want)
     struct dirent *ent;
     double best = -1;
     while ((ent = readdir(d))) {
-        double t;
-        char tail[16];
-        if (sscanf(ent->d_name, "springs_%lf.ts%1s", &t, tail) == 2 && (best < 0 || fabs(t - want) < fabs(best - want)))
+        const char *nm = ent->d_name;
+        size_t len = strlen(nm);
+        if (strncmp(nm, "springs_", 8) || len < 13 || strcmp(nm + len - 4, ".tsv"))
+            continue;
+        char num[64];
+        if (len - 12 >= sizeof num)
+            continue;
+        memcpy(num, nm + 8, len - 12);
+        num[len - 12] = '\0';
+        char *end;
+        double t = strtod(num, &end);
+        if (*end || end == num)
+            continue;
+        if (best < 0 || fabs(t - want) < fabs(best - want))
             best = t;
     }
     closedir(d);
@@ -533,12 +563,13 @@ static int fig_typical(const char *dir, const char *fd, const df_params *p, cons
     if (!(f = figc_open(fd, "typical.gp", e)))
         return -1;
     fprintf(f, "set terminal pngcairo enhanced size 1500,560 font 'DejaVu Sans,10'\n%s", FIGC_TERM);
-    fprintf(f, "set output 'typical.png'\nset multiplot layout 1,3 title 'Fig. typical: %s (snapshot t = %g h)'\n", dir, ts);
+    char esc[1024];
+    fprintf(f, "set output 'typical.png'\nset multiplot layout 1,3 title 'Fig. typical: %s (snapshot t = %g h)'\n", figc_esc(dir, esc, sizeof esc), ts);
     fprintf(f, "set xrange [0:%g]\nset yrange [0:%g]\nset zrange [%g:0]\nset view 60,30\nset ticslevel 0\n"
                "set xlabel 'x [cm]'\nset ylabel 'y [cm]'\nset zlabel 'z [cm]' rotate\nset xyplane at %g\n",
             p->lattice.L_x, p->lattice.L_y, p->lattice.L_z, p->lattice.L_z);
     fprintf(f, "set title '(a) {/Symbol q}_L at t = %g h'\nset palette rgbformulae 33,13,10\nset cblabel '{/Symbol q}_L'\n"
-               "splot 'typical.dat' index 3 using 1:2:3:4 with pm3d notitle\nunset colorbox\n",
+               "splot 'typical.dat' index 3:5 using 1:2:3:4 with pm3d notitle\nunset colorbox\n",
             d->t[it]);
     fprintf(f, "set title '(b) springs with |force| > 0.4 F_c (%d tensile, %d compressive)'\n"
                "splot 'typical.dat' index 0 using 1:2:3:4:5:6 with vectors nohead lc rgb 'red' title 'tension', \\\n"
@@ -616,10 +647,11 @@ static int fig_force(const char *dir, const char *fd, const df_params *p, const 
         return -1;
     if (!(f = figc_open(fd, "force.gp", e)))
         return -1;
+    char esc[1024];
     fprintf(f, "set terminal pngcairo enhanced size 900,1500 font 'DejaVu Sans,11'\n%s", FIGC_TERM);
     fprintf(f, "set output 'force.png'\nunset grid\n"
                "set multiplot layout 3,1 title 'Fig. force: %s, section %.3g < y < %.3g cm, t = %g h'\n",
-            dir, ylo * a[1], yhi * a[1], ts);
+            figc_esc(dir, esc, sizeof esc), ylo * a[1], yhi * a[1], ts);
     fprintf(f, "set xrange [0:%g]\nset yrange [%g:0]\nset xlabel 'x [cm]'\nset ylabel 'z [cm]'\nset size ratio -1\n",
             p->lattice.L_x, p->lattice.L_z);
     fprintf(f, "set palette rgbformulae 33,13,10\nset title '(a) {/Symbol q}_L'\n"
@@ -627,6 +659,7 @@ static int fig_force(const char *dir, const char *fd, const df_params *p, const 
     fprintf(f, "set title '(b) elastic energy density / max in the section'\n"
                "plot 'force.dat' index 3 using 1:2:4 with image notitle\n");
     fprintf(f, "set title '(c) springs over 0.3 F_c (%d tensile, %d compressive) and broken springs (%d)'\n"
+               "set key outside right\n"
                "plot 'force.dat' index 2 using 1:3:4:6 with vectors nohead lw 2 lc rgb '#00a000' title 'broken', \\\n"
                "  'force.dat' index 0 using 1:3:4:6 with vectors nohead lc rgb 'red' title 'tension', \\\n"
                "  'force.dat' index 1 using 1:3:4:6 with vectors nohead lc rgb 'blue' title 'compression'\n"

@@ -1,0 +1,66 @@
+#!/bin/sh
+# t_run.sh — `dryfrac run` from the command line (issue 4 interface): the output
+# files and their headers, cracks.tsv = initial breaks at t = 0 + one row per break,
+# --sweep sub-directories + sweep.tsv, bad input (exit 2, nothing written),
+# SIGTERM between steps (exit 6), and `dryfrac figures` making every crack figure.
+set -u
+DRYFRAC=${DRYFRAC:-build/dryfrac}
+T=$(mktemp -d /tmp/dryfrac_t_run.XXXXXX)
+trap 'rm -rf "$T"' EXIT
+G="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s time.dt_h=1 -s run.stats_every_h=5 -s run.checkpoint_every_h=0"
+P="$G -s time.t_end_h=130 -s run.vtk_times=100,120,130"
+fail=0
+die() { echo "FAIL: $*"; fail=1; }
+
+$DRYFRAC run $P -o "$T/a" || die "run exit $?"
+for f in params.ini cracks.tsv depth_stats.tsv front.tsv water_mass.tsv water_profiles.tsv run_stats.tsv \
+         springs_100.tsv nodes_100.tsv lattice_100.vtu springs_120.tsv lattice_130.vtu; do
+    [ -s "$T/a/$f" ] || die "missing $f"
+done
+[ "$(head -1 "$T/a/cracks.tsv")" = "$(printf 't_h\tstep\tX\tY\tZ\tdX\tdY\tdZ\tforce_over_Fc')" ] || die "cracks.tsv header"
+[ "$(head -1 "$T/a/depth_stats.tsv")" = "$(printf 't_h\tZ\tz_cm\tbroken_cum\tbroken_interval\tenergy\tdtheta_dz\ttheta_L')" ] ||
+    die "depth_stats.tsv header"
+# 8x8 top plane: 2*8*9 n.n. + 2*8*8 n.n.n. = 272 springs -> round(2.72) = 3 at t = 0, all at Z = 0 with dZ = 0
+n0=$(awk -F'\t' 'NR > 1 && $1 == 0' "$T/a/cracks.tsv" | wc -l)
+[ "$n0" -eq 3 ] || die "initial breaks $n0 != 3"
+bad0=$(awk -F'\t' 'NR > 1 && $1 == 0 && ($5 != 0 || $8 != 0)' "$T/a/cracks.tsv" | wc -l)
+[ "$bad0" -eq 0 ] || die "initial breaks outside the top plane"
+# later breaks exceed F_c in tension, and times are non-decreasing
+awk -F'\t' 'NR > 2 && $1 > 0 && !($9 > 1) {bad++} NR > 2 && $1 < prev {bad++} NR > 1 {prev = $1} END {exit bad > 0}' \
+    "$T/a/cracks.tsv" || die "a break at or below F_c, or out of time order"
+nb=$(($(wc -l < "$T/a/cracks.tsv") - 1))
+[ "$nb" -gt 20 ] || die "only $nb breaks"
+# final cumulative per-layer counts add up to the rows of cracks.tsv
+sum=$(awk -F'\t' 'NR > 1 && $1 == 130 {s += $4} END {print s}' "$T/a/depth_stats.tsv")
+[ "$sum" = "$nb" ] || die "depth_stats final sum $sum != $nb breaks"
+grep -q '^t_h' "$T/a/params.ini" && die "params.ini looks like a TSV"
+$DRYFRAC run -c "$T/a/params.ini" -o "$T/a2" || die "rerun from params.ini exit $?"
+cmp -s "$T/a/cracks.tsv" "$T/a2/cracks.tsv" || die "params.ini does not reproduce cracks.tsv"
+
+# figures: every crack figure from a small run
+$DRYFRAC figures "$T/a" > /dev/null || die "figures exit $?"
+for g in typical force crack_t crack_water crack_p crack_d; do
+    [ -s "$T/a/figures/$g.png" ] || die "figure $g.png missing"
+done
+
+# --sweep: one directory per value and sweep.tsv
+$DRYFRAC run $G -s time.t_end_h=2 --sweep fracture.mode=tension,magnitude -o "$T/s" 2> /dev/null || die "sweep exit $?"
+for v in tension magnitude; do [ -s "$T/s/fracture.mode=$v/cracks.tsv" ] || die "sweep member $v"; done
+[ "$(wc -l < "$T/s/sweep.tsv")" -eq 3 ] || die "sweep.tsv rows"
+
+# bad input: exit 2, one line, nothing written
+$DRYFRAC run $P -s fracture.mode=sideways -o "$T/bad" 2> "$T/err"; rc=$?
+[ $rc -eq 2 ] || die "bad mode exit $rc"
+[ -e "$T/bad" ] && die "bad input left $T/bad"
+grep -q "fracture.mode" "$T/err" || die "message does not name the key: $(cat "$T/err")"
+$DRYFRAC run $P -o "$T/a" 2> /dev/null; [ $? -eq 2 ] || die "existing output dir without --force must exit 2"
+
+# SIGTERM between steps: checkpoint and exit 6
+$DRYFRAC run -s lattice.N_x=12 -s lattice.N_y=12 -s lattice.N_z=12 -s time.t_end_h=200 -o "$T/sig" 2> "$T/err" &
+pid=$!
+i=0; while [ ! -s "$T/sig/depth_stats.tsv" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done
+sleep 1; kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 6 ] || die "SIGTERM exit $rc (want 6): $(cat "$T/err")"
+
+[ $fail -eq 0 ] && echo "t_run: ok"
+exit $fail
