@@ -396,7 +396,8 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         free(pidx);
         return df_error_set(e, DF_EMEM, "out of memory");
     }
-    int next = 0, done = 0, running = 0, stopped = 0, first_rc = 0, first_idx = -1, interrupted = 0, forwarded = 0;
+    int next = 0, done = 0, running = 0, stopped = 0, first_rc = 0, first_idx = -1, interrupted = 0, forwarded = 0,
+        quit_rank = 0;
     while (done < n || stopped < size - 1 || running > 0) {
         int progress = 0;
         if (stop && *stop && !forwarded) {
@@ -428,7 +429,11 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
             if (flag) {
                 int msg[2];
                 MPI_Recv(msg, 2, MPI_INT, stt.MPI_SOURCE, TAG_REQ, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-                if (msg[0] >= 0) {
+                if (msg[0] == -2) {
+                    quit_rank = 1; /* a rank that could not start (e.g. no shared file system) */
+                    if (!first_rc)
+                        first_rc = msg[1];
+                } else if (msg[0] >= 0) {
                     done++;
                     if (msg[1] && !first_rc) {
                         first_rc = msg[1];
@@ -437,7 +442,7 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
                     if (msg[1] == DF_EINTR)
                         interrupted = 1;
                 }
-                int idx = (!interrupted && next < n) ? next++ : -1;
+                int idx = (!interrupted && next < n && msg[0] != -2) ? next++ : -1;
                 if (idx < 0)
                     stopped++;
                 MPI_Send(&idx, 1, MPI_INT, stt.MPI_SOURCE, TAG_ASSIGN, MPI_COMM_WORLD);
@@ -481,6 +486,8 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         df_params p;
         ens_member(sp, first_idx, &p, sub, sizeof sub, NULL);
         df_error_set(e, first_rc, "ensemble member %s failed with status %d (see its message above)", sub, first_rc);
+    } else if (first_rc && quit_rank) {
+        df_error_set(e, first_rc, "an MPI rank could not take part in the ensemble (see its message above)");
     }
     if (!first_rc && done < n)
         first_rc = df_error_set(e, DF_EINTR,
@@ -876,8 +883,15 @@ int ens_run_all(const char *dir, const ens_spec *sp, int force, int jobs, int ra
         }
     }
     rc = ens_mpi_bcast_status(rc, size);
-    if (!rc && rank > 0 && (rc = ens_read_spec(dir, have, e)))
-        fprintf(stderr, "dryfrac: error: rank %d: %s\n", rank, e->msg);
+    if (!rc && rank > 0 && (rc = ens_read_spec(dir, have, e))) {
+        fprintf(stderr, "dryfrac: error: rank %d: %s (is %s on a file system all ranks share?)\n", rank, e->msg, dir);
+        /* tell rank 0 this rank takes no members, so it does not wait for it */
+        int msg[2] = {-2, rc}, idx;
+        MPI_Send(msg, 2, MPI_INT, 0, TAG_REQ, MPI_COMM_WORLD);
+        MPI_Recv(&idx, 1, MPI_INT, 0, TAG_ASSIGN, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        free(have);
+        return rc;
+    }
     if (!rc) {
         if (rank == 0)
             printf("ensemble: %d members (%d sweep value(s) x %d seeds) in %s, %d rank(s), %d local job(s)\n",
