@@ -3,6 +3,7 @@
 # the paper's Table I parameters otherwise, 0 -> 200 h) and all its figures in out/demo.
 set -e
 BUILD=${1:-build}
-$BUILD/dryfrac run -s lattice.N_x=20 -s lattice.N_y=20 -s lattice.N_z=20 -o out/demo --force
+# run.threads=1: on a loaded 2-core machine OpenMP barriers spin (6x slower with 2 threads, measured)
+$BUILD/dryfrac run -s lattice.N_x=20 -s lattice.N_y=20 -s lattice.N_z=20 -s run.threads=1 -o out/demo --force
 $BUILD/dryfrac figures out/demo
 echo "figures in out/demo/figures/"
