@@ -1,13 +1,13 @@
 #!/bin/sh
 # bench_run_compare.sh — the fast cascade (local windows + gap rule) against the
 # exact reference path (elastic.relax = exact: global re-equilibration to tol_force
-# after every break), same parameters and seeds: broken-spring sets (common / only
+# after every break), same parameters and seeds (L_z = 2.5 cm, a0 = 2.5 cm / NZ): broken-spring sets (common / only
 # one path) and per-depth final counts, next to the seed-to-seed scatter.
 # usage: bench/bench_run_compare.sh [BUILD] NX NY NZ T_END SEEDS...
 BUILD=${1:-build}; NX=$2; NY=$3; NZ=$4; TEND=$5; shift 5
 [ $# -gt 0 ] || set -- 1 2 3
 B=/tmp/dryfrac_cmp_${NX}x${NY}x${NZ}
-G="-s lattice.N_x=$NX -s lattice.N_y=$NY -s lattice.N_z=$NZ -s lattice.L_z=$(awk -v a=$NZ -v b=$NX 'BEGIN{print 2.5*a/b}')"
+G="-s lattice.N_x=$NX -s lattice.N_y=$NY -s lattice.N_z=$NZ -s lattice.L_x=$(awk -v a=$NX -v b=$NZ 'BEGIN{print 2.5*a/b}') -s lattice.L_y=$(awk -v a=$NY -v b=$NZ 'BEGIN{print 2.5*a/b}')"
 G="$G -s time.t_end_h=$TEND -s run.vtk_times= -s run.checkpoint_every_h=0 -s run.threads=${THREADS:-1}"
 for s in "$@"; do
     for m in fast exact; do

@@ -71,6 +71,7 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->safety_c = 0.1;
     o->window0 = 3;
     o->window_max_frac = 0.1;
+    o->method = RELAX_METHOD_FAST;
 }
 
 int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, frac_state **out, df_error *e)
@@ -345,7 +346,7 @@ void frac_reset_stats(frac_state *f) { memset(&f->st, 0, sizeof f->st); }
 
 static void fill_relax_opt(const frac_state *f, double tol, relax_options *ro)
 {
-    ro->method = RELAX_METHOD_FAST;
+    ro->method = f->opt.method;
     ro->stop = f->opt.stop;
     ro->tol_force = tol;
     ro->tol_energy = f->opt.tol_energy;

@@ -27,6 +27,8 @@ typedef struct frac_options {
     double window_max_frac; /* a window larger than this fraction of the nodes is replaced by a global solve */
     int verify;        /* 1: after every accepted fast decision, check it against an exact global solve */
     int check_energy;  /* 1: record energy before each break and after its re-equilibration */
+    relax_method method; /* solver of every solve: RELAX_METHOD_FAST (default) | RELAX_METHOD_CG (the paper's
+                          * Polak-Ribiere CG, for the energy-rule comparison in bench/) */
 } frac_options;
 
 /* Fill defaults from the run parameters (safety_c = 0.1, window0 = 3, window_max_frac = 0.1). */
