@@ -94,7 +94,8 @@ static double cache_deviation(const frac_state *f, const lattice *L)
 }
 
 /* One cascade from the front profile; checks the invariants; returns #breaks. */
-static int cascade_case(int n, relax_mode mode, break_mode bm, int verify, rec *r, double top, uint8_t *flags_out)
+static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec *r, double top, uint8_t *flags_out,
+                          double wmax, long *grows)
 {
     df_params p;
     df_error e;
@@ -109,6 +110,8 @@ static int cascade_case(int n, relax_mode mode, break_mode bm, int verify, rec *
     frac_options_from_params(&o, &p);
     o.verify = verify;
     o.check_energy = 1;
+    if (wmax > 0)
+        o.window_max_frac = wmax;
     frac_state *f;
     CHECK(frac_create(L, s, &o, &f, &e) == DF_OK, "%s", e.msg);
     CHECK(frac_relax_global(f, o.tol_force, NULL, &e) == DF_OK, "%s", e.msg);
@@ -153,10 +156,17 @@ static int cascade_case(int n, relax_mode mode, break_mode bm, int verify, rec *
            st->relax_global, st->window_grows);
     if (flags_out)
         memcpy(flags_out, lattice_broken_flags(L), lattice_n_slots(L));
+    if (grows)
+        *grows = st->window_grows;
     frac_free(f);
     relax_free(s);
     lattice_free(L);
     return (int)nb;
+}
+
+static int cascade_case(int n, relax_mode mode, break_mode bm, int verify, rec *r, double top, uint8_t *flags_out)
+{
+    return cascade_case_w(n, mode, bm, verify, r, top, flags_out, 0, NULL);
 }
 
 int main(void)
@@ -176,6 +186,14 @@ int main(void)
     }
     printf("exact %d breaks, fast %d breaks: %ld common, %ld differ\n", nb_exact, nb_fast, same, diff);
     CHECK(diff == 0, "fast and exact broke different springs (%ld differ)", diff);
+    /* windows allowed to grow to the whole lattice: the growth branch, verified */
+    long grows = 0;
+    cascade_case_w(n, RELAX_FAST, BREAK_TENSION, 1, &r2, 0.3, fb, 1.0, &grows);
+    diff = 0;
+    for (size_t i = 0; i < ns; i++)
+        diff += fa[i] != fb[i];
+    CHECK(grows > 0, "window growth not exercised");
+    CHECK(diff == 0, "fast path with growing windows broke different springs (%ld differ)", diff);
     /* magnitude mode: every break has |force| > F_c; with a wet (swollen) top
      * band under compression, magnitude breaks compressed springs, tension none of them */
     cascade_case(n, RELAX_FAST, BREAK_MAGNITUDE, 0, &r1, 0.3, NULL);
