@@ -30,12 +30,12 @@ int main(void)
                 if (X2 > n || Y2 < 0 || Y2 > n)
                     continue;
                 if (region(X, Y) != region(X2, Y2))
-                    br[nb++] = (poly_break){X, Y, 3, D[d][0], D[d][1]};
+                    br[nb++] = (poly_break){X, Y, 3, D[d][0], D[d][1], 3};
             }
-    br[nb++] = (poly_break){0, 0, 2, 1, 0}; /* another plane: ignored for Z = 3 */
+    br[nb++] = (poly_break){0, 0, 8, 1, 0, 8}; /* another plane: ignored for Z = 3 */
     poly_plane_stats st;
     df_error e;
-    CHECK(polygons_plane(n, n, 3, br, nb, 4, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(polygons_plane(n, n, 3, 1, br, nb, 4, &st, &e) == DF_OK, "%s", e.msg);
     CHECK(st.n_cells == 4, "cells %d (outer, two boxes, debris)", st.n_cells);
     CHECK(st.n_interior == 2, "interior %d", st.n_interior);
     CHECK_CLOSE(st.mean_area, 25.0, 0, 0);
@@ -44,15 +44,27 @@ int main(void)
     CHECK(st.sides_hist[2] == 2, "hist");
     CHECK(st.broken_in_plane == (long)nb - 1, "broken in plane %ld vs %zu", st.broken_in_plane, nb - 1);
     /* without the debris filter the isolated node becomes an interior cell with one side */
-    CHECK(polygons_plane(n, n, 3, br, nb, 1, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(polygons_plane(n, n, 3, 1, br, nb, 1, &st, &e) == DF_OK, "%s", e.msg);
     CHECK(st.n_interior == 3, "interior with debris %d", st.n_interior);
     CHECK_CLOSE(st.mean_area, (25.0 + 25.0 + 1.0) / 3.0, 1e-15, 0);
-    /* plane 2: one broken spring does not split anything */
-    CHECK(polygons_plane(n, n, 2, br, nb, 4, &st, &e) == DF_OK, "%s", e.msg);
-    CHECK(st.n_cells == 1 && st.n_interior == 0, "plane 2: %d cells", st.n_cells);
+    /* plane 8: one broken spring does not split anything */
+    CHECK(polygons_plane(n, n, 8, 1, br, nb, 4, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(st.n_cells == 1 && st.n_interior == 0, "plane 8: %d cells", st.n_cells);
+    /* plane 2 sees the plane-3 cut through the half-thickness window, plane 1 does not */
+    CHECK(polygons_plane(n, n, 2, 1, br, nb, 4, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(st.n_interior == 2 && st.broken_in_plane == 0, "plane 2: %d interior", st.n_interior);
+    CHECK(polygons_plane(n, n, 1, 1, br, nb, 4, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(st.n_cells == 1, "plane 1: %d cells", st.n_cells);
+    /* a vertical-diagonal break (1,0,1) projects on the x spring: with the x spring and both
+     * diagonals of one column cut out of a 2x1 plane, the plane splits in two */
+    poly_break col[] = {{0, 0, 4, 1, 0, 5}, {0, 0, 4, 1, 1, 4}, {0, 1, 4, 1, -1, 4}, {0, 1, 4, 1, 0, 4}};
+    CHECK(polygons_plane(2, 1, 4, 0, col, 4, 1, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(st.n_cells == 2, "projected cut: %d cells", st.n_cells);
+    CHECK(polygons_plane(2, 1, 4, 0, col + 1, 3, 1, &st, &e) == DF_OK, "%s", e.msg);
+    CHECK(st.n_cells == 1, "without the projected spring: %d cells", st.n_cells);
     /* out-of-range break is an input error */
-    poly_break bad = {30, 0, 3, 1, 0};
-    CHECK(polygons_plane(n, n, 3, &bad, 1, 4, &st, &e) == DF_EINPUT, "out of range");
+    poly_break bad = {30, 0, 3, 1, 0, 3};
+    CHECK(polygons_plane(n, n, 3, 1, &bad, 1, 4, &st, &e) == DF_EINPUT, "out of range");
     free(br);
     CHECK_DONE("test_polygons");
 }

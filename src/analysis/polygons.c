@@ -45,6 +45,9 @@ static int plane_dir(int dX, int dY)
 
 static const int PD[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
 
+/* the columns of cracks.tsv this reader relies on (issue 4's interface) */
+#define CRACKS_HEADER "t_h\tstep\tX\tY\tZ\tdX\tdY\tdZ\t"
+
 typedef struct pair {
     int a, b;
 } pair;
@@ -57,8 +60,8 @@ static int cmp_pair(const void *x, const void *y)
     return (p->b > q->b) - (p->b < q->b);
 }
 
-int polygons_plane(int nx, int ny, int Z, const poly_break *br, size_t n_br, int min_nodes, poly_plane_stats *out,
-                   df_error *e)
+int polygons_plane(int nx, int ny, int Z, int half_thickness, const poly_break *br, size_t n_br, int min_nodes,
+                   poly_plane_stats *out, df_error *e)
 {
     int sx = nx + 1, sy = ny + 1, n = sx * sy;
     unsigned char *broken = calloc((size_t)n * 4, 1);
@@ -77,16 +80,16 @@ int polygons_plane(int nx, int ny, int Z, const poly_break *br, size_t n_br, int
     for (size_t i = 0; i < n_br; i++) {
         const poly_break *b = &br[i];
         int d = plane_dir(b->dX, b->dY);
-        if (b->Z != Z || d < 0)
+        if (b->Z2 < Z - half_thickness || b->Z > Z + half_thickness || d < 0)
             continue;
         if (b->X < 0 || b->X >= sx || b->Y < 0 || b->Y >= sy) {
             rc = df_error_set(e, DF_EINPUT, "polygons: break at (%d,%d,%d) outside a %dx%d plane", b->X, b->Y, b->Z, nx, ny);
             goto done;
         }
-        if (!broken[(size_t)(b->Y * sx + b->X) * 4 + (size_t)d]) {
+        if (!broken[(size_t)(b->Y * sx + b->X) * 4 + (size_t)d])
             broken[(size_t)(b->Y * sx + b->X) * 4 + (size_t)d] = 1;
+        if (b->Z == Z && b->Z2 == Z)
             out->broken_in_plane++;
-        }
     }
     for (int i = 0; i < n; i++)
         parent[i] = i;
@@ -106,7 +109,7 @@ int polygons_plane(int nx, int ny, int Z, const poly_break *br, size_t n_br, int
                 edge[r] = 1;
         }
     /* neighbour pairs across broken n.n. springs */
-    adj = malloc((size_t)(out->broken_in_plane + 1) * 2 * sizeof *adj);
+    adj = malloc((size_t)n * 4 * sizeof *adj);
     if (!adj) {
         rc = df_error_set(e, DF_EMEM, "polygons: out of memory");
         goto done;
@@ -184,7 +187,7 @@ int polygons_read_cracks(const char *path, double t_max, poly_break **out, size_
         fclose(f);
         return df_error_set(e, DF_EMEM, "out of memory");
     }
-    if (!fgets(line, sizeof line, f) || strncmp(line, "t_h\tstep\tX\tY\tZ\tdX\tdY\tdZ", 24)) {
+    if (!fgets(line, sizeof line, f) || strncmp(line, CRACKS_HEADER, strlen(CRACKS_HEADER))) {
         rc = df_error_set(e, DF_EINPUT, "'%s': not a dryfrac cracks.tsv (header must start 't_h step X Y Z dX dY dZ')", path);
         goto fail;
     }
@@ -198,7 +201,7 @@ int polygons_read_cracks(const char *path, double t_max, poly_break **out, size_
             rc = df_error_set(e, DF_EINPUT, "%s:%d: malformed row", path, lineno);
             goto fail;
         }
-        if (t > t_max || dZ != 0)
+        if (t > t_max || (dX == 0 && dY == 0))
             continue;
         if (cnt == cap) {
             poly_break *tmp = realloc(arr, 2 * cap * sizeof *arr);
@@ -209,7 +212,8 @@ int polygons_read_cracks(const char *path, double t_max, poly_break **out, size_
             arr = tmp;
             cap *= 2;
         }
-        arr[cnt++] = (poly_break){X, Y, Z, dX, dY};
+        /* (1,0,+-1) and (0,1,+-1) project on (1,0) and (0,1) from (X,Y) */
+        arr[cnt++] = (poly_break){X, Y, dZ < 0 ? Z + dZ : Z, dX, dY, dZ > 0 ? Z + dZ : Z};
     }
     fclose(f);
     *out = arr;

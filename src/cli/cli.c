@@ -17,7 +17,7 @@ void cli_usage(FILE *f)
             "  dryfrac run      [-c FILE] [-s KEY=VALUE]... -o DIR [--sweep KEY=V1,...] [--force]\n"
             "  dryfrac resume   DIR\n"
             "  dryfrac figures  DIR\n"
-            "  dryfrac polygons DIR [--t-h T] [--min-nodes M]   (cross-section cell statistics)\n"
+            "  dryfrac polygons DIR [--t-h T] [--min-nodes M] [--half-thickness H]   (cross-section cells)\n"
             "  dryfrac ensemble [-c FILE] [-s KEY=VALUE]... --seeds 1-7 [--sweep KEY=V1,...] [--jobs N] -o DIR\n"
             "                   (under mpirun: one member per rank, dynamic assignment)\n"
             "  dryfrac --help | --version\n\n"

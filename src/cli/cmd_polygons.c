@@ -50,16 +50,18 @@ int cmd_polygons(int argc, char **argv)
     df_error e;
     df_error_clear(&e);
     const char *dir = NULL;
-    double t_max = -1, min_nodes = 4;
+    double t_max = -1, min_nodes = 4, half_thick = 1;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
-            printf("usage: dryfrac polygons DIR [--t-h T] [--min-nodes M]\n"
-                   "  cells of each cross-section Z: components of intact in-plane springs;\n"
+            printf("usage: dryfrac polygons DIR [--t-h T] [--min-nodes M] [--half-thickness H]\n"
+                   "  cells of each cross-section Z: components of in-plane springs not cut by a crack,\n"
+                   "  a crack being a broken spring with a horizontal component within Z-H..Z+H (default H = 1);\n"
                    "  T: use breaks with t_h <= T (default: all); M: ignore cells under M nodes (default 4)\n");
             return 0;
         }
-        if ((!strcmp(argv[i], "--t-h") || !strcmp(argv[i], "--min-nodes")) && i + 1 < argc) {
-            double *dst = argv[i][2] == 't' ? &t_max : &min_nodes;
+        if ((!strcmp(argv[i], "--t-h") || !strcmp(argv[i], "--min-nodes") || !strcmp(argv[i], "--half-thickness")) &&
+            i + 1 < argc) {
+            double *dst = argv[i][2] == 't' ? &t_max : argv[i][2] == 'm' ? &min_nodes : &half_thick;
             if (parse_num(argv[i], argv[i + 1], 0, dst, &e))
                 return cli_report(&e);
             i++;
@@ -81,7 +83,7 @@ int cmd_polygons(int argc, char **argv)
         params_validate(&p, &e))
         return cli_report(&e);
     if (t_max < 0)
-        t_max = 1e300;
+        t_max = p.time.t_end_h; /* all breaks of the run */
     poly_break *br = NULL;
     size_t n_br = 0;
     if (outdir_path(path, sizeof path, dir, "cracks.tsv", &e) || polygons_read_cracks(path, t_max, &br, &n_br, &e))
@@ -98,16 +100,17 @@ int cmd_polygons(int argc, char **argv)
     fprintf(fs, "t_h\tZ\tz_cm\tn_cells\tn_interior\tmean_area_cm2\tsem_area_cm2\tmean_sides\tsem_sides\t"
                 "broken_in_plane\tsqrt_area_times_length\n");
     fprintf(fh, "Z\tz_cm\tsides\tcount\n");
-    int rc = DF_OK;
+    int rc = DF_OK, any_interior = 0;
     for (int Z = 0; Z <= p.lattice.N_z && !rc; Z++) {
         poly_plane_stats st;
-        rc = polygons_plane(p.lattice.N_x, p.lattice.N_y, Z, br, n_br, (int)min_nodes, &st, &e);
+        rc = polygons_plane(p.lattice.N_x, p.lattice.N_y, Z, (int)half_thick, br, n_br, (int)min_nodes, &st, &e);
         if (rc)
             break;
         double cell = a0x * a0y;
+        any_interior |= st.n_interior > 0;
         /* isotropic pattern: sqrt(area) x crack length per area is O(1) and depth-independent */
         double len_per_area = (double)st.broken_in_plane * a0x / (p.lattice.L_x * p.lattice.L_y);
-        fprintf(fs, "%.17g\t%d\t%.17g\t%d\t%d\t%.17g\t%.17g\t%.17g\t%.17g\t%ld\t%.17g\n", t_max > 1e299 ? -1.0 : t_max, Z,
+        fprintf(fs, "%.17g\t%d\t%.17g\t%d\t%d\t%.17g\t%.17g\t%.17g\t%.17g\t%ld\t%.17g\n", t_max, Z,
                 Z * a0z, st.n_cells, st.n_interior, st.mean_area * cell, st.sem_area * cell, st.mean_sides,
                 st.sem_sides, st.broken_in_plane, sqrt(st.mean_area * cell) * len_per_area);
         for (int k = 0; k < 16; k++)
@@ -116,8 +119,10 @@ int cmd_polygons(int argc, char **argv)
     }
     free(br);
     int rc1 = outdir_close(fs, "polygons.tsv", rc ? NULL : &e), rc2 = outdir_close(fh, "polygon_sides.tsv", rc ? NULL : &e);
-    if (rc || rc1 || rc2 || (rc = write_figure(dir, &e)))
+    if (rc || rc1 || rc2 || (any_interior && (rc = write_figure(dir, &e))))
         return cli_report(&e);
+    if (!any_interior)
+        printf("polygons: no closed interior cell in any cross-section: figure skipped\n");
     printf("polygons: %s/polygons.tsv, %s/polygon_sides.tsv, %s/figures/polygons.png\n", dir, dir, dir);
     return 0;
 }

@@ -1,0 +1,15 @@
+#!/bin/sh
+# t_valgrind.sh — no memory errors and no leaks under valgrind on a small coupled
+# run (6^3 lattice to 90 h, with breaks and a VTK snapshot), a resume of it, and
+# the polygon analysis. valgrind is installed by setup.sh.
+set -e
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+VG="valgrind -q --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=9"
+A="-s lattice.N_x=6 -s lattice.N_y=6 -s lattice.N_z=6 -s time.dt_h=1 -s time.t_end_h=90 -s run.threads=1 -s run.vtk_times=85"
+$VG "$DRYFRAC" run $A -o "$T/run" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: run failed"; exit 1; }
+n=$(($(wc -l < "$T/run/cracks.tsv") - 1))
+[ "$n" -gt 1 ] || { echo "expected breaks in the valgrind run, got $n"; exit 1; }
+$VG "$DRYFRAC" resume "$T/run" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: resume failed"; exit 1; }
+$VG "$DRYFRAC" polygons "$T/run" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: polygons failed"; exit 1; }
+echo "valgrind clean: run ($n breaks), resume, polygons"
