@@ -37,7 +37,7 @@ static int write_figure(const char *dir, df_error *e)
                "set multiplot layout 1,2 title 'Column cross-sections (interior cells)'\n"
                "set xlabel 'depth z [cm]'\nset ylabel 'mean cell area [cm^2]'\nset logscale y\n"
                "plot '../polygons.tsv' using 3:($5>0?$6:1/0):7 skip 1 with yerrorlines title 'mean area'\n"
-               "unset logscale y\nset ylabel 'mean number of sides'\nset yrange [0:*]\n"
+               "unset logscale y\nset ylabel 'mean number of sides'\nset yrange [0:8]\n"
                "plot '../polygons.tsv' using 3:($5>0?$8:1/0):9 skip 1 with yerrorlines title 'sides', 6 dt 2 title 'hexagon'\n"
                "unset multiplot\n");
     if ((rc = outdir_close(f, "polygons.gp", e)))
