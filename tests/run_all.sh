@@ -8,6 +8,9 @@ case "$BUILD" in
 esac
 export DF_BUILD
 export DRYFRAC="$DF_BUILD/dryfrac"
+# Spinning OpenMP threads starve each other on a shared or loaded machine (one test went
+# from 13 s to 387 s); passive waiting changes no result (reductions have a fixed order).
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
 fail=0; n=0
 for t in "$BUILD"/tests/test_* "$(dirname "$0")"/t_*.sh; do
     [ -x "$t" ] || continue
