@@ -4,7 +4,7 @@
 
 #include "cli.h"
 #include "io/figures.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 
 int cmd_figures(int argc, char **argv)
 {

@@ -11,7 +11,7 @@
 #include "analysis/polygons.h"
 #include "cli.h"
 #include "io/figures.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 
 static int parse_num(const char *flag, const char *s, double lo, double *out, df_error *e)
 {

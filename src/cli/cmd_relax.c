@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 
 #include "cli.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "io/vtk.h"
 #include "lattice/lattice.h"
 #include "solve/relax.h"

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "sim/sim.h"
 
 /* The one piece of file-scope state: a signal handler can only reach a static flag. */

@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 
 #include "cli.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "water/water.h"
 
 /* Coupling steps: t_k = min(k dt, t_end), k = 1..n, so the last row is at t_end. */

@@ -6,7 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "outdir.h"
+#include "core/outdir.h"
 
 int crack_out_break(FILE *f, const lattice *lat, size_t sid, double t_h, long step, double force_over_Fc)
 {

@@ -12,7 +12,7 @@
 
 #include "core/params.h"
 #include "figures.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 
 static const char *FIGC_TERM = "set encoding utf8\nset grid\n";
 

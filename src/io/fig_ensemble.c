@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 
 #include "figures.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 
 #define FIGE_MAX 64
 

@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 
 #include "figures.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "water/campbell.h"
 
 #define FIGW_MAX_MEMBERS 64

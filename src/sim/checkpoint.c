@@ -17,7 +17,7 @@
 
 #include "core/params.h"
 #include "io/h5.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "sim/sim.h"
 
 void ckpt_data_init(ckpt_data *d)

@@ -20,7 +20,7 @@
 #include <omp.h>
 #endif
 
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "sim/checkpoint.h"
 #include "sim/sim.h"
 

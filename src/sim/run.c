@@ -13,7 +13,7 @@
 #endif
 
 #include "io/crack_out.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "io/vtk.h"
 #include "sim/checkpoint.h"
 

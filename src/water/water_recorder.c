@@ -4,7 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "water.h"
 
 struct water_recorder {

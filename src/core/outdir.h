@@ -5,7 +5,7 @@
 
 #include <stdio.h>
 
-#include "core/params.h"
+#include "params.h"
 
 /* Create dir (and parents). If it exists and is non-empty, fail with DF_EINPUT
  * unless force, in which case its contents are removed first. */
