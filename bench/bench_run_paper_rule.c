@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "sim/sim.h"
 
 static int run(int n, double tend, unsigned long seed, int paper, const char *dir, uint8_t **flags, long **layers,

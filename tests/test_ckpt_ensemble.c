@@ -11,7 +11,7 @@
 #include <unistd.h>
 
 #include "check.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "sim/checkpoint.h"
 #include "sim/ensemble.h"
 

@@ -7,7 +7,7 @@
 #include <sys/stat.h>
 
 #include "check.h"
-#include "io/outdir.h"
+#include "core/outdir.h"
 #include "sim/sim.h"
 
 static void small(df_params *p, int n)
