@@ -3,6 +3,8 @@
 #ifndef DF_CLI_H
 #define DF_CLI_H
 
+#include <signal.h>
+
 #include "core/params.h"
 
 /* Flags a command accepts (bitmask for cli_parse). */
@@ -43,6 +45,9 @@ void cli_sweep_dirname(const cli_opts *o, int i, char *buf, size_t n);
 int cli_report(const df_error *e);
 
 void cli_usage(FILE *f);
+
+/* Install the SIGINT/SIGTERM handler; returns the flag it sets (polled between steps). */
+volatile sig_atomic_t *cli_install_stop_handler(void);
 
 int cmd_water(int argc, char **argv);
 int cmd_relax(int argc, char **argv);

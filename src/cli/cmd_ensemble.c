@@ -8,25 +8,11 @@
 #include "cli.h"
 #include "sim/ensemble.h"
 
-/* The one piece of file-scope state: a signal handler can only reach a static flag. */
-static volatile sig_atomic_t ens_stop_flag = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    ens_stop_flag = 1;
-}
-
 static int ensemble_main(const cli_opts *o, int argc, char **argv)
 {
     df_error e;
     df_error_clear(&e);
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    volatile sig_atomic_t *stop = cli_install_stop_handler();
     int rank = 0, size = 1;
     int mpi = ens_mpi_init(&argc, &argv, &rank, &size);
     int rc;
@@ -44,7 +30,7 @@ static int ensemble_main(const cli_opts *o, int argc, char **argv)
         rc = ens_parse_seeds(o->seeds, &sp, &e);
         if (!rc)
             rc = ens_run_all(o->out_dir, &sp, o->force, o->jobs, rank, size, ens_run_member_sim,
-                             (void *)&ens_stop_flag, &ens_stop_flag, &e);
+                             (void *)stop, stop, &e);
     }
     if (rc && rank == 0)
         cli_report(&e);

@@ -10,15 +10,6 @@
 #include "sim/checkpoint.h"
 #include "sim/ensemble.h"
 
-/* The one piece of file-scope state: a signal handler can only reach a static flag. */
-static volatile sig_atomic_t resume_stop_flag = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    resume_stop_flag = 1;
-}
-
 int cmd_resume(int argc, char **argv)
 {
     cli_opts o;
@@ -29,24 +20,19 @@ int cmd_resume(int argc, char **argv)
         return 0;
     if (rc)
         return cli_report(&e);
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    volatile sig_atomic_t *stop = cli_install_stop_handler();
     if (ens_is_ensemble_dir(o.positional)) {
         int rank = 0, size = 1;
         int mpi = ens_mpi_init(&argc, &argv, &rank, &size);
-        rc = ens_run_all(o.positional, NULL, 0, o.jobs, rank, size, ens_run_member_sim, (void *)&resume_stop_flag,
-                         &resume_stop_flag, &e);
+        rc = ens_run_all(o.positional, NULL, 0, o.jobs, rank, size, ens_run_member_sim, (void *)stop,
+                         stop, &e);
         if (rc && rank == 0)
             cli_report(&e);
         ens_mpi_finalize(mpi);
         return rc;
     }
     int finished = 0;
-    rc = ckpt_resume(o.positional, 0, &resume_stop_flag, &finished, &e);
+    rc = ckpt_resume(o.positional, 0, stop, &finished, &e);
     if (rc)
         return cli_report(&e);
     if (finished)

@@ -9,33 +9,14 @@
 #include "core/outdir.h"
 #include "sim/sim.h"
 
-/* The one piece of file-scope state: a signal handler can only reach a static flag. */
-static volatile sig_atomic_t run_stop_flag = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    run_stop_flag = 1;
-}
-
-static void install_handlers(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-}
-
 /* One run into dir (already prepared). */
-static int run_one(const df_params *p, const char *dir, df_error *e)
+static int run_one(const df_params *p, const char *dir, volatile sig_atomic_t *stop, df_error *e)
 {
     struct sim *s = NULL;
     int rc = sim_create(p, dir, &s, e);
     if (rc)
         return rc;
-    s->stop = &run_stop_flag;
+    s->stop = stop;
     rc = sim_run(s, e);
     if (!rc)
         rc = sim_finish(s, e);
@@ -58,9 +39,9 @@ int cmd_run(int argc, char **argv)
     int existed = outdir_exists(o.out_dir);
     if ((rc = outdir_prepare(o.out_dir, o.force, &e)))
         return cli_report(&e);
-    install_handlers();
+    volatile sig_atomic_t *stop = cli_install_stop_handler();
     if (!o.n_sweep) {
-        rc = run_one(&o.params, o.out_dir, &e);
+        rc = run_one(&o.params, o.out_dir, stop, &e);
     } else {
         /* DIR/sweep.tsv (key value subdir), as 'water' writes it, for the figures */
         FILE *f = outdir_open(o.out_dir, "sweep.tsv", "w", &e);
@@ -80,7 +61,7 @@ int cmd_run(int argc, char **argv)
                 (rc = outdir_path(sub, sizeof sub, o.out_dir, name, &e)) || (rc = outdir_prepare(sub, 1, &e)))
                 break;
             fprintf(stderr, "run: %s\n", name);
-            rc = run_one(&p, sub, &e);
+            rc = run_one(&p, sub, stop, &e);
             if (!rc) {
                 fprintf(f, "%s\t%s\t%s\n", o.sweep_key, o.sweep_values[i], name);
                 fflush(f);

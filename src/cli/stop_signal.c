@@ -1,0 +1,27 @@
+/* stop_signal.c — the one SIGINT/SIGTERM handler of the commands that run
+ * simulations: it only sets a flag, which the time loop and the ensemble
+ * driver poll between steps (then checkpoint and exit 6). A signal handler can
+ * only reach file-scope state, hence the single static flag here. */
+#include <signal.h>
+#include <string.h>
+
+#include "cli.h"
+
+static volatile sig_atomic_t stop_flag = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_flag = 1;
+}
+
+volatile sig_atomic_t *cli_install_stop_handler(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    return &stop_flag;
+}
