@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <unistd.h>
 #include <string.h>
 
 const int LAT_DIR[LAT_NDIR][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, -1, 0},
@@ -18,6 +19,15 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
     if (sx < 2 || sy < 2 || sz < 2 || sx > LAT_MAXROW || sy > LAT_MAXROW || sz > LAT_MAXROW)
         return df_error_set(e, DF_EINPUT, "lattice: N_x, N_y, N_z must be in [1, %d] (got %d, %d, %d)", LAT_MAXROW - 1,
                             sx - 1, sy - 1, sz - 1);
+    /* Refuse up front what cannot fit: the pages are mapped lazily, so an oversized
+     * lattice would otherwise be killed by the OOM killer mid-run, not fail cleanly.
+     * ~800 bytes per node for lattice + solver + multigrid + fracture caches
+     * (measured: 778 MB at 100^3 for the solver alone; docs/mechanics.md). */
+    double need = 800.0 * (double)sx * (double)sy * (double)sz;
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && page > 0 && need > 0.9 * (double)pages * (double)page)
+        return df_error_set(e, DF_EINPUT, "lattice: %d x %d x %d cells need about %.1f GB, this machine has %.1f GB",
+                            sx - 1, sy - 1, sz - 1, need / 1e9, (double)pages * (double)page / 1e9);
     lattice *L = calloc(1, sizeof *L);
     if (!L)
         return df_error_set(e, DF_EMEM, "lattice: out of memory");
