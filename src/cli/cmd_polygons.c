@@ -79,8 +79,13 @@ int cmd_polygons(int argc, char **argv)
     char path[4096];
     df_params p;
     params_default(&p);
-    if (outdir_path(path, sizeof path, dir, "params.ini", &e) || params_load_file(&p, path, &e) ||
-        params_validate(&p, &e))
+    if (outdir_path(path, sizeof path, dir, "params.ini", &e))
+        return cli_report(&e);
+    if (!outdir_exists(path)) {
+        df_error_set(&e, DF_EINPUT, "polygons: '%s' is not a dryfrac run directory (no params.ini)", dir);
+        return cli_report(&e);
+    }
+    if (params_load_file(&p, path, &e) || params_validate(&p, &e))
         return cli_report(&e);
     if (t_max < 0)
         t_max = p.time.t_end_h; /* all breaks of the run */
