@@ -52,6 +52,9 @@ same_tree "$T/serial" "$T/jobs" "--jobs 2 vs serial"
 
 # MPI
 if command -v mpirun >/dev/null; then
+    # Under an ASan build, LeakSanitizer reports OpenMPI's own allocations (hwloc, MCA
+    # components) at MPI_Finalize; our code's leaks are checked by the serial runs above.
+    if ldd "$DRYFRAC" 2>/dev/null | grep -q libasan; then export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"; fi
     OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1 \
         timeout 300 mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 \
         $DRYFRAC ensemble $P $E -o "$T/mpi" > "$T/mpi.out" 2>&1 || { cat "$T/mpi.out"; die "mpirun -np 2 ensemble failed"; }

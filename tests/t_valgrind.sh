@@ -5,6 +5,7 @@
 set -e
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
+if ldd "$DRYFRAC" 2>/dev/null | grep -q libasan; then echo "ASan build: valgrind cannot run it, skipped"; exit 0; fi
 VG="valgrind -q --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=9"
 A="-s lattice.N_x=6 -s lattice.N_y=6 -s lattice.N_z=6 -s time.dt_h=1 -s time.t_end_h=90 -s run.threads=1 -s run.vtk_times=85"
 $VG "$DRYFRAC" run $A -o "$T/run" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: run failed"; exit 1; }
