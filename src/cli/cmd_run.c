@@ -9,23 +9,6 @@
 #include "core/outdir.h"
 #include "sim/sim.h"
 
-/* One run into dir (already prepared). */
-static int run_one(const df_params *p, const char *dir, volatile sig_atomic_t *stop, df_error *e)
-{
-    struct sim *s = NULL;
-    int rc = sim_create(p, dir, &s, e);
-    if (rc)
-        return rc;
-    s->stop = stop;
-    rc = sim_run(s, e);
-    if (!rc)
-        rc = sim_finish(s, e);
-    else if (rc == DF_EINTR)
-        sim_flush(s, NULL);
-    sim_free(s);
-    return rc;
-}
-
 int cmd_run(int argc, char **argv)
 {
     cli_opts o;
@@ -41,7 +24,7 @@ int cmd_run(int argc, char **argv)
         return cli_report(&e);
     volatile sig_atomic_t *stop = cli_install_stop_handler();
     if (!o.n_sweep) {
-        rc = run_one(&o.params, o.out_dir, stop, &e);
+        rc = sim_run_fresh(&o.params, o.out_dir, stop, 0, &e);
     } else {
         /* DIR/sweep.tsv (key value subdir), as 'water' writes it, for the figures */
         FILE *f = outdir_open(o.out_dir, "sweep.tsv", "w", &e);
@@ -61,7 +44,7 @@ int cmd_run(int argc, char **argv)
                 (rc = outdir_path(sub, sizeof sub, o.out_dir, name, &e)) || (rc = outdir_prepare(sub, 1, &e)))
                 break;
             fprintf(stderr, "run: %s\n", name);
-            rc = run_one(&p, sub, stop, &e);
+            rc = sim_run_fresh(&p, sub, stop, 0, &e);
             if (!rc) {
                 fprintf(f, "%s\t%s\t%s\n", o.sweep_key, o.sweep_values[i], name);
                 fflush(f);

@@ -838,19 +838,7 @@ int ens_run_member_sim(void *ctx, const df_params *p, const char *dir, int resum
         int finished = 0;
         return ckpt_resume(dir, 1, stop, &finished, e);
     }
-    struct sim *s = NULL;
-    int rc = sim_create(p, dir, &s, e);
-    if (rc)
-        return rc;
-    s->quiet = 1;
-    s->stop = stop;
-    rc = sim_run(s, e);
-    if (!rc)
-        rc = sim_finish(s, e);
-    else if (rc == DF_EINTR)
-        sim_flush(s, NULL);
-    sim_free(s);
-    return rc;
+    return sim_run_fresh(p, dir, stop, 1, e);
 }
 
 int ens_run_all(const char *dir, const ens_spec *sp, int force, int jobs, int rank, int size, ens_run_fn fn, void *ctx,

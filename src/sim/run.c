@@ -349,6 +349,23 @@ int sim_run(struct sim *s, df_error *e)
     return checkpoint(s, e);
 }
 
+int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *stop, int quiet, df_error *e)
+{
+    struct sim *s = NULL;
+    int rc = sim_create(p, dir, &s, e);
+    if (rc)
+        return rc;
+    s->quiet = quiet;
+    s->stop = stop;
+    rc = sim_run(s, e);
+    if (!rc)
+        rc = sim_finish(s, e);
+    else if (rc == DF_EINTR)
+        sim_flush(s, NULL);
+    sim_free(s);
+    return rc;
+}
+
 int sim_finish(struct sim *s, df_error *e)
 {
     int rc = sim_flush(s, e);

@@ -93,6 +93,11 @@ int sim_step(struct sim *s, df_error *e);
  * and the stop flag checked between steps (then: checkpoint, DF_EINTR). */
 int sim_run(struct sim *s, df_error *e);
 
+/* The whole life of a fresh run into dir (already prepared): create, run to t_end,
+ * finish (run_stats.tsv) or, when stopped by *stop, flush after the checkpoint
+ * (DF_EINTR); quiet suppresses the progress line. */
+int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *stop, int quiet, df_error *e);
+
 /* Flush the output files and record their offsets in off_* (before a checkpoint). */
 int sim_flush(struct sim *s, df_error *e);
 
