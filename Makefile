@@ -40,7 +40,7 @@ $(BUILD)/libdryfrac.a: $(LIB_OBJ)
 $(BUILD)/dryfrac: $(BUILD)/obj/src/cli/main.o $(BUILD)/libdryfrac.a
 	$(CC) $(ALL_CFLAGS) -o $@ $^ $(LDLIBS)
 
-$(BUILD)/tests/%: tests/%.c $(BUILD)/libdryfrac.a tests/check.h
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libdryfrac.a tests/check.h tests/fixture.h
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -Itests -o $@ $< $(BUILD)/libdryfrac.a $(LDLIBS)
 

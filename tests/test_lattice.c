@@ -6,24 +6,10 @@
 #include <string.h>
 
 #include "check.h"
+#include "fixture.h"
 #include "core/rng.h"
 #include "lattice/lattice.h"
 
-static lattice *make(int nx, int ny, int nz)
-{
-    df_params p;
-    df_error e;
-    params_default(&p);
-    p.lattice.N_x = nx;
-    p.lattice.N_y = ny;
-    p.lattice.N_z = nz;
-    lattice *L = NULL;
-    if (lattice_create(&p, &L, &e) != DF_OK) {
-        fprintf(stderr, "lattice_create: %s\n", e.msg);
-        exit(1);
-    }
-    return L;
-}
 
 /* deterministic pseudo-random in [-1,1) */
 static double urand(uint64_t *s)
@@ -35,12 +21,12 @@ static double urand(uint64_t *s)
 int main(void)
 {
     /* counts: 50^3 has 132,651 nodes and 1,155,150 springs (issue 3) */
-    lattice *big = make(50, 50, 50);
+    lattice *big = fixture_lattice(50, 50, 50);
     CHECK(lattice_n_nodes(big) == 132651, "nodes %zu", lattice_n_nodes(big));
     CHECK(lattice_n_springs(big) == 1155150, "springs %zu", lattice_n_springs(big));
     lattice_free(big);
 
-    lattice *L = make(5, 4, 6);
+    lattice *L = fixture_lattice(5, 4, 6);
     int sx, sy, sz;
     lattice_dims(L, &sx, &sy, &sz);
     CHECK(sx == 6 && sy == 5 && sz == 7, "dims");
@@ -149,7 +135,7 @@ int main(void)
 
     /* thread-count invariance, bit for bit */
     lattice_free(L);
-    L = make(12, 12, 12);
+    L = fixture_lattice(12, 12, 12);
     x = lattice_positions(L);
     n3 = 3 * lattice_n_nodes(L);
     g = realloc(g, sizeof(double) * n3);

@@ -6,24 +6,10 @@
 #include <string.h>
 
 #include "check.h"
+#include "fixture.h"
 #include "lattice/lattice.h"
 #include "solve/relax.h"
 
-static lattice *make(int nx, int ny, int nz)
-{
-    df_params p;
-    df_error e;
-    params_default(&p);
-    p.lattice.N_x = nx;
-    p.lattice.N_y = ny;
-    p.lattice.N_z = nz;
-    lattice *L = NULL;
-    if (lattice_create(&p, &L, &e) != DF_OK) {
-        fprintf(stderr, "lattice_create: %s\n", e.msg);
-        exit(1);
-    }
-    return L;
-}
 
 static relax_options opts(relax_method m, double tol)
 {
@@ -47,7 +33,7 @@ int main(void)
     relax_stats st;
     /* uniform theta: free shrinkage, zero force, exactly a scaled lattice */
     for (int m = 0; m < 2; m++) {
-        lattice *L = make(8, 8, 8);
+        lattice *L = fixture_lattice(8, 8, 8);
         relax_solver *s;
         CHECK(relax_create(L, &s, &e) == DF_OK, "%s", e.msg);
         double th[9];
@@ -75,7 +61,7 @@ int main(void)
     {
         double E[2];
         for (int m = 0; m < 2; m++) {
-            lattice *L = make(10, 10, 12);
+            lattice *L = fixture_lattice(10, 10, 12);
             relax_solver *s;
             relax_create(L, &s, &e);
             sigmoid_theta(L, 4.0);
@@ -94,7 +80,7 @@ int main(void)
 
     /* box solve: nodes outside stay fixed, box residual converges */
     {
-        lattice *L = make(10, 10, 10);
+        lattice *L = fixture_lattice(10, 10, 10);
         relax_solver *s;
         relax_create(L, &s, &e);
         sigmoid_theta(L, 3.0);

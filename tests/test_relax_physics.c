@@ -10,24 +10,10 @@
 #include <string.h>
 
 #include "check.h"
+#include "fixture.h"
 #include "lattice/lattice.h"
 #include "solve/relax.h"
 
-static lattice *make(int nx, int ny, int nz)
-{
-    df_params p;
-    df_error e;
-    params_default(&p);
-    p.lattice.N_x = nx;
-    p.lattice.N_y = ny;
-    p.lattice.N_z = nz;
-    lattice *L = NULL;
-    if (lattice_create(&p, &L, &e) != DF_OK) {
-        fprintf(stderr, "%s\n", e.msg);
-        exit(1);
-    }
-    return L;
-}
 
 static void set_sigmoid(lattice *L, double c)
 {
@@ -83,7 +69,7 @@ int main(void)
     /* --- linear theta: bending without stress --- */
     {
         const int N = 12;
-        lattice *L = make(N, N, N);
+        lattice *L = fixture_lattice(N, N, N);
         double th[13], g = 0.01; /* dtheta/dZ */
         for (int Z = 0; Z <= N; Z++)
             th[Z] = 0.5 - g * (N - Z);
@@ -127,7 +113,7 @@ int main(void)
     /* --- symmetry x <-> y and X -> N - X, laterally uniform theta --- */
     {
         const int N = 8, NZ = 10;
-        lattice *L = make(N, N, NZ);
+        lattice *L = fixture_lattice(N, N, NZ);
         set_sigmoid(L, 3.0);
         CHECK(solve(L, RELAX_METHOD_FAST, 1e-11, &st) == DF_OK, "symmetry solve");
         const double *x = lattice_positions_const(L);
@@ -161,7 +147,7 @@ int main(void)
     /* --- a fragment cut loose + a floppy node --- */
     {
         const int N = 10, cut = 3;
-        lattice *L = make(N, N, N);
+        lattice *L = fixture_lattice(N, N, N);
         set_sigmoid(L, 3.0);
         /* cut every spring between X <= cut-1 and X >= cut */
         for (size_t sid = 0; sid < lattice_n_slots(L); sid++) {
@@ -179,7 +165,7 @@ int main(void)
             Ecut[m] = st.energy;
         }
         /* the two pieces relaxed alone */
-        lattice *A = make(cut - 1, N, N), *B = make(N - cut, N, N);
+        lattice *A = fixture_lattice(cut - 1, N, N), *B = fixture_lattice(N - cut, N, N);
         set_sigmoid(A, 3.0);
         set_sigmoid(B, 3.0);
         relax_stats sa, sb;
@@ -215,7 +201,7 @@ int main(void)
     /* --- FAST vs CG with random top-plane breaks; thread invariance; MG purity --- */
     {
         const int N = 10;
-        lattice *L = make(N, N, N);
+        lattice *L = fixture_lattice(N, N, N);
         set_sigmoid(L, 2.5);
         uint64_t s = 99;
         for (int b = 0; b < 40; b++) {

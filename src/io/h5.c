@@ -11,6 +11,20 @@
 
 static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
 
+/* Create (truncate) a file with the given access list, which it closes, and no
+ * object time stamps, so the same state always gives the same bytes. */
+static hid_t create_untimed(const char *name, hid_t fapl)
+{
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    if (fcpl >= 0)
+        H5Pset_obj_track_times(fcpl, 0); /* root group without a time stamp */
+    hid_t f = H5Fcreate(name, H5F_ACC_TRUNC, fcpl >= 0 ? fcpl : H5P_DEFAULT, fapl);
+    if (fcpl >= 0)
+        H5Pclose(fcpl);
+    H5Pclose(fapl);
+    return f;
+}
+
 hid_t h5_create(const char *path, df_error *e)
 {
     h5_quiet();
@@ -21,13 +35,7 @@ hid_t h5_create(const char *path, df_error *e)
     }
     /* the 1.8 file format: readable by every h5py/HDF5 >= 1.8, superblock with checksums */
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    if (fcpl >= 0)
-        H5Pset_obj_track_times(fcpl, 0); /* root group without a time stamp */
-    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl >= 0 ? fcpl : H5P_DEFAULT, fapl);
-    if (fcpl >= 0)
-        H5Pclose(fcpl);
-    H5Pclose(fapl);
+    hid_t f = create_untimed(path, fapl);
     if (f < 0)
         df_error_set(e, DF_EIO, "cannot create HDF5 file '%s'", path);
     return f;
@@ -45,13 +53,7 @@ hid_t h5_create_mem(const char *name, df_error *e)
         df_error_set(e, DF_EIO, "HDF5: cannot set up an in-memory file");
         return H5I_INVALID_HID;
     }
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    if (fcpl >= 0)
-        H5Pset_obj_track_times(fcpl, 0); /* root group without a time stamp */
-    hid_t f = H5Fcreate(name, H5F_ACC_TRUNC, fcpl >= 0 ? fcpl : H5P_DEFAULT, fapl);
-    if (fcpl >= 0)
-        H5Pclose(fcpl);
-    H5Pclose(fapl);
+    hid_t f = create_untimed(name, fapl);
     if (f < 0)
         df_error_set(e, DF_EIO, "HDF5: cannot create an in-memory file for '%s'", name);
     return f;

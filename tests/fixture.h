@@ -1,0 +1,28 @@
+/* fixture.h — shared test fixture: a Table I lattice of nx x ny x nz cells
+ * (exits with the error message if it cannot be created). */
+#ifndef DF_TEST_FIXTURE_H
+#define DF_TEST_FIXTURE_H
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "core/params.h"
+#include "lattice/lattice.h"
+
+static inline lattice *fixture_lattice(int nx, int ny, int nz)
+{
+    df_params p;
+    df_error e;
+    params_default(&p);
+    p.lattice.N_x = nx;
+    p.lattice.N_y = ny;
+    p.lattice.N_z = nz;
+    lattice *L = NULL;
+    if (lattice_create(&p, &L, &e) != DF_OK) {
+        fprintf(stderr, "lattice_create: %s\n", e.msg);
+        exit(1);
+    }
+    return L;
+}
+
+#endif
