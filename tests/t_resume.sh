@@ -4,7 +4,8 @@
 # several moments between checkpoints (outputs past the checkpoint truncated and
 # rewritten), after kill -9 in the middle of writing a checkpoint (test hook
 # DRYFRAC_CKPT_DELAY_MS holds the temporary file before the rename), after a
-# chain of interruptions, and with another thread count on resume. A finished run
+# chain of interruptions, with another thread count on resume, and in --until
+# chunks. A finished run
 # resumes to "already finished", exit 0, nothing changed. Small lattice (8^3).
 set -u
 DRYFRAC=${DRYFRAC:-build/dryfrac}
@@ -128,6 +129,22 @@ out=$($DRYFRAC resume "$T/fin" 2>&1); rc=$?
 [ $rc -eq 0 ] || die "finished: exit $rc"
 echo "$out" | grep -q "already finished" || die "finished: message '$out'"
 same_run "$T/ref" "$T/fin" "resume of a finished run"
+
+# 5b. --until: stop at a simulated time (exit 0, checkpoint at that time, run not
+#     finished), continue in two more chunks; equals the uninterrupted run
+d="$T/until"
+$DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+wait_lines "$d" 30
+kill -TERM $pid; wait $pid
+$DRYFRAC resume "$d" --until 12.5 > "$d.out1" 2>&1; rc=$?
+[ $rc -eq 0 ] || die "--until 12.5: exit $rc ($(cat "$d.out1"))"
+[ -e "$d/run_stats.tsv" ] && die "--until 12.5: run_stats.tsv written although the run is not finished"
+t=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+[ "$t" = "12.5" ] || die "--until 12.5: checkpoint at t = '$t'"
+$DRYFRAC resume "$d" --until 20 > /dev/null 2>&1 || die "--until 20 failed"
+$DRYFRAC resume "$d" > /dev/null 2>&1 || die "final resume after --until failed"
+same_run "$T/ref" "$d" "--until chunks"
+$DRYFRAC resume "$d" --until x > /dev/null 2>&1; [ $? -eq 2 ] || die "--until x: not exit 2"
 
 # 6. the checkpoint is readable from h5py (where python3-h5py is installed)
 if /usr/bin/python3 -c 'import h5py' 2>/dev/null; then

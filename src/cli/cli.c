@@ -2,6 +2,7 @@
  * usage text and the one-line error reporter. */
 #include "cli.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,7 +16,7 @@ void cli_usage(FILE *f)
             "  dryfrac water    [-c FILE] [-s SECTION.KEY=VALUE]... -o DIR [--sweep KEY=V1,V2,...] [--force]\n"
             "  dryfrac relax    [-c FILE] [-s KEY=VALUE]... --theta FILE -o DIR [--force]\n"
             "  dryfrac run      [-c FILE] [-s KEY=VALUE]... -o DIR [--sweep KEY=V1,...] [--force]\n"
-            "  dryfrac resume   DIR\n"
+            "  dryfrac resume   DIR [--until H]\n"
             "  dryfrac figures  DIR\n"
             "  dryfrac polygons DIR [--t-h T] [--min-nodes M] [--half-thickness H]   (cross-section cells)\n"
             "  dryfrac ensemble [-c FILE] [-s KEY=VALUE]... --seeds 1-7 [--sweep KEY=V1,...] [--jobs N] -o DIR\n"
@@ -29,7 +30,9 @@ void cli_usage(FILE *f)
             "  --sweep K=V,.. one sub-directory DIR/K=V per value\n"
             "  --theta FILE   relax: theta_L per layer, TSV with header 'Z theta_L'\n"
             "  --seeds A-B    ensemble: seeds A..B (or a comma list)\n"
-            "  --jobs N       ensemble without MPI: N members at a time\n\n"
+            "  --jobs N       ensemble without MPI: N members at a time\n"
+            "  --until H      resume: continue only to simulated time H [h], then checkpoint and exit 0\n"
+            "                 (the run stays resumable; for batch slots and benchmarks)\n\n"
             "keys (default, meaning; units as in the paper's Table I):\n",
             DF_VERSION);
     params_print_help(f);
@@ -110,6 +113,7 @@ void cli_sweep_dirname(const cli_opts *o, int i, char *buf, size_t n)
 int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *o, df_error *e)
 {
     memset(o, 0, sizeof *o);
+    o->until_h = INFINITY;
     params_default(&o->params);
     const char *sweep_arg = NULL;
     /* pass 1: config files, in order */
@@ -120,7 +124,8 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
             return 1;
         }
         int takes_value = !strcmp(a, "-c") || !strcmp(a, "-s") || !strcmp(a, "-o") || !strcmp(a, "--sweep") ||
-                          !strcmp(a, "--theta") || !strcmp(a, "--seeds") || !strcmp(a, "--jobs");
+                          !strcmp(a, "--theta") || !strcmp(a, "--seeds") || !strcmp(a, "--jobs") ||
+                          !strcmp(a, "--until");
         if (takes_value && i + 1 >= argc)
             return df_error_set(e, DF_EINPUT, "%s %s: missing value after %s", cmd, a, a);
         if (!strcmp(a, "-c") && (flags & CLI_CONFIG)) {
@@ -168,6 +173,12 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
             if (*end || v < 1 || v > 1024)
                 return df_error_set(e, DF_EINPUT, "--jobs '%s': must be an integer in [1, 1024]", argv[i]);
             o->jobs = (int)v;
+        } else if (!strcmp(a, "--until") && (flags & CLI_UNTIL)) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || end == argv[i] || !(v >= 0) || !isfinite(v))
+                return df_error_set(e, DF_EINPUT, "--until '%s': must be a time in hours >= 0", argv[i]);
+            o->until_h = v;
         } else if (a[0] != '-' && (flags & CLI_POS) && !o->positional)
             o->positional = a;
         else if (a[0] == '-')

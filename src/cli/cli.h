@@ -15,7 +15,8 @@ enum {
     CLI_THETA = 1 << 3,  /* --theta FILE */
     CLI_SEEDS = 1 << 4,  /* --seeds A-B or A,B,C */
     CLI_JOBS = 1 << 5,   /* --jobs N */
-    CLI_POS = 1 << 6     /* one positional DIR */
+    CLI_POS = 1 << 6,    /* one positional DIR */
+    CLI_UNTIL = 1 << 7   /* --until H */
 };
 
 #define CLI_MAX_SWEEP 64
@@ -31,6 +32,7 @@ typedef struct cli_opts {
     char sweep_values[CLI_MAX_SWEEP][64];
     const char *seeds;     /* raw --seeds text */
     int jobs;              /* --jobs */
+    double until_h;        /* --until (resume): stop at this simulated time; default infinity */
 } cli_opts;
 
 /* Parse argv (after the command name). Loads -c files in order, then applies -s

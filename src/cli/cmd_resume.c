@@ -1,6 +1,7 @@
 /* cmd_resume.c — `dryfrac resume DIR [--jobs N]`: continue a run from DIR/checkpoint.h5
  * (outputs bit-identical to an uninterrupted run; docs/checkpoint.md), or an
  * ensemble directory (finished members kept, the others resumed or started).
+ * --until H stops at simulated time H (checkpoint written, exit 0, resumable).
  * Exit 0 done (or already finished), 2 bad/corrupt/mismatched checkpoint, 6 interrupted. */
 #include <signal.h>
 #include <stdio.h>
@@ -15,7 +16,7 @@ int cmd_resume(int argc, char **argv)
     cli_opts o;
     df_error e;
     df_error_clear(&e);
-    int rc = cli_parse(argc, argv, "resume", CLI_POS | CLI_JOBS, &o, &e);
+    int rc = cli_parse(argc, argv, "resume", CLI_POS | CLI_JOBS | CLI_UNTIL, &o, &e);
     if (rc == 1)
         return 0;
     if (rc)
@@ -32,7 +33,7 @@ int cmd_resume(int argc, char **argv)
         return rc;
     }
     int finished = 0;
-    rc = ckpt_resume(o.positional, 0, stop, &finished, &e);
+    rc = ckpt_resume(o.positional, 0, o.until_h, stop, &finished, &e);
     if (rc)
         return cli_report(&e);
     if (finished)

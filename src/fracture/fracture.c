@@ -158,21 +158,7 @@ static size_t box_nodes(const int lo[3], const int hi[3])
 
 static void update_forces(frac_state *f, const int lo[3], const int hi[3])
 {
-    const lattice *lat = f->lat;
-#pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > FRAC_PAR_NODES)
-    for (int Z = lo[2]; Z <= hi[2]; Z++)
-        for (int Y = lo[1]; Y <= hi[1]; Y++)
-            for (int X = lo[0]; X <= hi[0]; X++) {
-                size_t n = node_at(f, X, Y, Z);
-                for (int d = 0; d < LAT_NDIR; d++) {
-                    int X2 = X + LAT_DIR[d][0], Y2 = Y + LAT_DIR[d][1], Z2 = Z + LAT_DIR[d][2];
-                    size_t sid = (size_t)d * f->nn + n;
-                    if (X2 < 0 || X2 >= f->sx || Y2 < 0 || Y2 >= f->sy || Z2 < 0 || Z2 >= f->sz)
-                        f->force[sid] = 0.0;
-                    else
-                        f->force[sid] = lattice_spring_force(lat, sid);
-                }
-            }
+    lattice_spring_forces_box(f->lat, lo, hi, f->force, 1);
 }
 
 /* |F_alpha| of the nodes in [lo,hi] from the cached forces (eq. 3). */
@@ -289,6 +275,25 @@ void frac_refresh(frac_state *f)
     f->st.wall_scan += progress_now() - t0;
 }
 
+/* Full refresh after a global solve: forces recomputed, node residuals |F_alpha|
+ * taken from the solver's final gradient g = dE/dr (the same quantity the solve
+ * was stopped on) instead of a second pass over the springs. */
+static void refresh_from_gradient(frac_state *f, const double *g)
+{
+    double t0 = progress_now();
+    int lo[3] = {0, 0, 0}, hi[3] = {f->sx - 1, f->sy - 1, f->sz - 1};
+    update_forces(f, lo, hi);
+    const size_t nn = f->nn;
+#pragma omp parallel for schedule(static)
+    for (size_t a = 0; a < nn; a++) {
+        const double *q = g + 3 * a;
+        f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    }
+    update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
+    update_planes(f, 0, f->sz - 1);
+    f->st.wall_scan += progress_now() - t0;
+}
+
 static void global_top2(const frac_state *f, double *m1, size_t *s1, double *m2, size_t *s2)
 {
     *m1 = *m2 = -INFINITY;
@@ -362,14 +367,14 @@ int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e)
     int rc = relax_solve(f->solver, &ro, &rs, e);
     f->st.wall_global += progress_now() - t0;
 #ifdef FRAC_DEBUG
-    fprintf(stderr, "  global tol %.3g: %.2f ms, %ld it\n", tol, 1e3 * (progress_now() - t0), rs.iterations);
+    fprintf(stderr, "  global tol %.3g: %.2f ms, %ld it, %ld inner, %ld evals, res %.3g\n", tol, 1e3 * (progress_now() - t0), rs.iterations, relax_last_inner_iterations(f->solver), rs.gradient_evals, rs.max_residual);
 #endif
     if (rc)
         return rc;
     f->st.iterations += rs.iterations;
     if (st)
         *st = rs;
-    frac_refresh(f);
+    refresh_from_gradient(f, relax_gradient(f->solver));
     return DF_OK;
 }
 

@@ -450,10 +450,51 @@ double lattice_max_residual(const lattice *L)
 
 void lattice_spring_forces(const lattice *L, double *F)
 {
-    const size_t ns = lattice_n_slots(L);
-#pragma omp parallel for schedule(static)
-    for (size_t sid = 0; sid < ns; sid++)
-        F[sid] = lattice_spring_force(L, sid);
+    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
+    lattice_spring_forces_box(L, lo, hi, F, 1);
+}
+
+/* Row kernel: the same arithmetic as lattice_spring_force (length of x_j - x_i,
+ * minus the layer's rest length, times k) on contiguous X, so the result is
+ * bit-identical to the per-spring function and the loop vectorises. */
+void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3], double *F, int parallel)
+{
+    int clo[3], chi[3];
+    if (!lat_clip_box(L, lo, hi, clo, chi))
+        return;
+    const size_t nbox = (size_t)(chi[0] - clo[0] + 1) * (size_t)(chi[1] - clo[1] + 1) * (size_t)(chi[2] - clo[2] + 1);
+#pragma omp parallel for schedule(static) if (parallel && nbox > 20000)
+    for (int Z = clo[2]; Z <= chi[2]; Z++)
+        for (int d = 0; d < LAT_NDIR; d++) {
+            int vlo[3], vhi[3];
+            lat_dir_range(L, d, vlo, vhi);
+            const double k = L->k[d], a = L->rest[d * L->sz + Z];
+            const long off = L->off[d];
+            for (int Y = clo[1]; Y <= chi[1]; Y++) {
+                size_t base = lattice_node(L, 0, Y, Z);
+                double *Fr = F + (size_t)d * L->n + base;
+                const uint8_t *br = L->broken + (size_t)d * L->n + base;
+                int rowok = Z >= vlo[2] && Z <= vhi[2] && Y >= vlo[1] && Y <= vhi[1];
+                int x0 = clo[0], x1 = chi[0];
+                if (!rowok) {
+                    for (int X = x0; X <= x1; X++)
+                        Fr[X] = 0.0;
+                    continue;
+                }
+                for (int X = x0; X < vlo[0] && X <= x1; X++)
+                    Fr[X] = 0.0;
+                for (int X = vhi[0] + 1; X <= x1; X++)
+                    if (X >= x0)
+                        Fr[X] = 0.0;
+                int a0 = x0 > vlo[0] ? x0 : vlo[0], a1 = x1 < vhi[0] ? x1 : vhi[0];
+                const double *xi = L->x + 3 * base, *xj = L->x + 3 * (size_t)((long)base + off);
+                for (int X = a0; X <= a1; X++) {
+                    double dx = xj[3 * X] - xi[3 * X], dy = xj[3 * X + 1] - xi[3 * X + 1], dz = xj[3 * X + 2] - xi[3 * X + 2];
+                    double f = k * (sqrt(dx * dx + dy * dy + dz * dz) - a);
+                    Fr[X] = br[X] ? 0.0 : f;
+                }
+            }
+        }
 }
 
 size_t lattice_max_force_box(const lattice *L, const int lo[3], const int hi[3], int magnitude, double *fmax)

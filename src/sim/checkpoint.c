@@ -706,7 +706,7 @@ fail:
     return rc;
 }
 
-int ckpt_resume(const char *dir, int quiet, volatile sig_atomic_t *stop, int *finished, df_error *e)
+int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_t *stop, int *finished, df_error *e)
 {
     ckpt_data d;
     df_params p;
@@ -740,6 +740,7 @@ int ckpt_resume(const char *dir, int quiet, volatile sig_atomic_t *stop, int *fi
         goto out;
     s->quiet = quiet;
     s->stop = stop;
+    s->until_h = until_h;
     s->step = (long)d.step;
     s->t_h = d.t_h;
     memcpy(s->rng.s, d.rng, sizeof d.rng);
@@ -788,7 +789,7 @@ int ckpt_resume(const char *dir, int quiet, volatile sig_atomic_t *stop, int *fi
     progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0);
     /* 3. continue */
     rc = sim_run(s, e);
-    if (!rc)
+    if (!rc && s->step >= s->n_steps) /* else stopped at until_h: sim_run wrote the checkpoint */
         rc = sim_finish(s, e);
     else if (rc == DF_EINTR)
         sim_flush(s, NULL);

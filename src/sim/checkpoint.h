@@ -110,7 +110,9 @@ int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, df_error *e);
  * for bit with the stored theta_L, then the run state restored, cracks.tsv /
  * depth_stats.tsv / front.tsv truncated to the checkpointed offsets, water files
  * regenerated, and the time loop continued to t_end (sim_run + sim_finish).
- * A finished run: *finished = 1, DF_OK, nothing done. quiet: no progress line. */
-int ckpt_resume(const char *dir, int quiet, volatile sig_atomic_t *stop, int *finished, df_error *e);
+ * A finished run: *finished = 1, DF_OK, nothing done. quiet: no progress line.
+ * until_h (INFINITY: none): stop once the simulated time reaches it, with a
+ * checkpoint and DF_OK (the run stays resumable). */
+int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_t *stop, int *finished, df_error *e);
 
 #endif

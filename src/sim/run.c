@@ -46,6 +46,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     struct sim *s = calloc(1, sizeof *s);
     if (!s)
         return df_error_set(e, DF_EMEM, "run: out of memory");
+    s->until_h = INFINITY;
     s->p = *p;
     strcpy(s->dir, dir);
 #ifdef _OPENMP
@@ -327,7 +328,7 @@ int sim_run(struct sim *s, df_error *e)
 {
     const df_params *p = &s->p;
     int rc;
-    while (s->step < s->n_steps) {
+    while (s->step < s->n_steps && !(s->t_h + T_EPS >= s->until_h)) {
         if (s->stop && *s->stop) {
             if ((rc = checkpoint(s, e)))
                 return rc;

@@ -67,6 +67,7 @@ struct sim {
     progress pg;              /* [runtime] */
     volatile sig_atomic_t *stop; /* [runtime] set by SIGINT/SIGTERM handlers (may be NULL) */
     int quiet;                /* [runtime] 1: no progress line */
+    double until_h;           /* [runtime] sim_run stops (with a checkpoint) at this time; INFINITY: t_end */
     frac_stats frac_base;     /* [ckpt] cascade counters from before a resume (issue 5): run_stats.tsv
                                * and checkpoints report frac_base + frac_get_stats(frac) */
 };
@@ -89,7 +90,7 @@ int sim_reopen_outputs(struct sim *s, df_error *e);
 /* One coupling step dt including the cascade and the outputs due at its end. */
 int sim_step(struct sim *s, df_error *e);
 
-/* Steps until t_end, with checkpoints (run.checkpoint_every_h, run.checkpoint_wall_s)
+/* Steps until t_end (or until_h, whichever first), with checkpoints (run.checkpoint_every_h, run.checkpoint_wall_s)
  * and the stop flag checked between steps (then: checkpoint, DF_EINTR). */
 int sim_run(struct sim *s, df_error *e);
 

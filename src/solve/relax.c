@@ -233,6 +233,8 @@ int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const rel
     return solve_region(s, &R, opt, st, e);
 }
 
+const double *relax_gradient(const relax_solver *s) { return s->g; }
+
 double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3])
 {
     region R;

@@ -57,6 +57,10 @@ void relax_options_from_params(const df_params *p, relax_options *opt);
  * solver's scratch (no allocation; cost ~ box volume). */
 double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3]);
 
+/* dE/dr (3*n_nodes) at the positions the last relax_solve ended at; after
+ * relax_solve_box only the box entries are meaningful. */
+const double *relax_gradient(const relax_solver *s);
+
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
 /* FAST method: wall seconds of the last global solve in [0] preconditioner update,
