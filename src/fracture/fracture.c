@@ -367,7 +367,13 @@ int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e)
     int rc = relax_solve(f->solver, &ro, &rs, e);
     f->st.wall_global += progress_now() - t0;
 #ifdef FRAC_DEBUG
-    fprintf(stderr, "  global tol %.3g: %.2f ms, %ld it, %ld inner, %ld evals, res %.3g\n", tol, 1e3 * (progress_now() - t0), rs.iterations, relax_last_inner_iterations(f->solver), rs.gradient_evals, rs.max_residual);
+    {
+        double pr[4];
+        relax_last_profile(f->solver, pr);
+        fprintf(stderr, "  global tol %.3g: %.2f ms, %ld it, %ld inner, %ld evals, res %.3g | mg %.2f V %.2f Hv %.2f ls %.2f ms\n", tol,
+                1e3 * (progress_now() - t0), rs.iterations, relax_last_inner_iterations(f->solver), rs.gradient_evals,
+                rs.max_residual, 1e3 * pr[0], 1e3 * pr[1], 1e3 * pr[2], 1e3 * pr[3]);
+    }
 #endif
     if (rc)
         return rc;
