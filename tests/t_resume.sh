@@ -5,7 +5,7 @@
 # rewritten), after kill -9 in the middle of writing a checkpoint (test hook
 # DRYFRAC_CKPT_DELAY_MS holds the temporary file before the rename), after a
 # chain of interruptions, with another thread count on resume, and in --until
-# chunks. A finished run
+# chunks; a directory a run is writing cannot be resumed or --force'd. A finished run
 # resumes to "already finished", exit 0, nothing changed. Small lattice (8^3).
 set -u
 DRYFRAC=${DRYFRAC:-build/dryfrac}
@@ -145,6 +145,22 @@ $DRYFRAC resume "$d" --until 20 > /dev/null 2>&1 || die "--until 20 failed"
 $DRYFRAC resume "$d" > /dev/null 2>&1 || die "final resume after --until failed"
 same_run "$T/ref" "$d" "--until chunks"
 $DRYFRAC resume "$d" --until x > /dev/null 2>&1; [ $? -eq 2 ] || die "--until x: not exit 2"
+
+# 5c. one writer per run directory: while a run is going, resume and run --force on its
+#     directory are refused (exit 2, "in use"), and the run's files come out intact
+d="$T/busy"
+DRYFRAC_CKPT_DELAY_MS=1500 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$! # slow checkpoints keep it running
+wait_lines "$d" 160
+kill -0 $pid 2>/dev/null || die "busy: the run ended before the test could reach it"
+out=$($DRYFRAC resume "$d" 2>&1); rc=$?
+[ $rc -eq 2 ] || die "resume of a running run: exit $rc (expected 2)"
+echo "$out" | grep -q "in use" || die "resume of a running run: message '$out'"
+out=$($DRYFRAC run $P -o "$d" --force 2>&1); rc=$?
+[ $rc -eq 2 ] || die "run --force on a running run: exit $rc (expected 2)"
+echo "$out" | grep -q "in use" || die "run --force on a running run: message '$out'"
+wait $pid || die "the running run failed after the refused attempts"
+same_run "$T/ref" "$d" "run next to refused resume/run --force"
+echo "busy directory: resume and run --force refused while a run writes it"
 
 # 6. the checkpoint is readable from h5py (where python3-h5py is installed)
 if /usr/bin/python3 -c 'import h5py' 2>/dev/null; then

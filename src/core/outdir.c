@@ -4,6 +4,8 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <ftw.h>
 #include <stdio.h>
 #include <string.h>
@@ -70,12 +72,58 @@ int outdir_prepare(const char *dir, int force, df_error *e)
             if (!force)
                 return df_error_set(e, DF_EINPUT, "output directory '%s' already holds results; use --force to replace them",
                                     dir);
+            int rc = outdir_check_unused(dir, e); /* a running run's results are not ours to remove */
+            if (rc)
+                return rc;
             if (outdir_remove(dir))
                 return df_error_set(e, DF_EIO, "cannot clear '%s': %s", dir, strerror(errno));
         }
     }
     if (mkdir_p(dir))
         return df_error_set(e, DF_EIO, "cannot create output directory '%s': %s", dir, strerror(errno));
+    return DF_OK;
+}
+
+#define LOCK_NAME ".dryfrac.lock"
+
+int outdir_lock(const char *dir, int *fd, df_error *e)
+{
+    char path[4096];
+    *fd = -1;
+    int rc = outdir_path(path, sizeof path, dir, LOCK_NAME, e);
+    if (rc)
+        return rc;
+    int f = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (f < 0)
+        return df_error_set(e, DF_EIO, "cannot create '%s': %s", path, strerror(errno));
+    if (flock(f, LOCK_EX | LOCK_NB)) {
+        int err = errno;
+        close(f);
+        if (err == EWOULDBLOCK)
+            return df_error_set(e, DF_EINPUT, "'%s' is in use by another dryfrac process (run or resume); wait for it "
+                                "or stop it (SIGTERM writes a checkpoint)", dir);
+        return df_error_set(e, DF_EIO, "cannot lock '%s': %s", path, strerror(err));
+    }
+    *fd = f;
+    return DF_OK;
+}
+
+void outdir_unlock(int fd)
+{
+    if (fd >= 0)
+        close(fd); /* closing the descriptor releases the flock */
+}
+
+int outdir_check_unused(const char *dir, df_error *e)
+{
+    char path[4096];
+    int rc = outdir_path(path, sizeof path, dir, LOCK_NAME, e);
+    if (rc || !outdir_exists(path))
+        return rc;
+    int fd;
+    if ((rc = outdir_lock(dir, &fd, e)))
+        return rc;
+    outdir_unlock(fd);
     return DF_OK;
 }
 

@@ -8,7 +8,8 @@
 #include "params.h"
 
 /* Create dir (and parents). If it exists and is non-empty, fail with DF_EINPUT
- * unless force, in which case its contents are removed first. */
+ * unless force, in which case its contents are removed first — but never while
+ * another dryfrac process holds its lock (outdir_lock). */
 int outdir_prepare(const char *dir, int force, df_error *e);
 
 /* Write DIR/params.ini (effective parameters + version). */
@@ -28,5 +29,14 @@ int outdir_remove(const char *dir);
 
 /* 1 if path exists. */
 int outdir_exists(const char *path);
+
+/* Exclusive lock of a run directory for the life of the process that writes it
+ * (run, resume): flock on DIR/.dryfrac.lock, released by outdir_unlock or by the
+ * process's end (kill -9 included; a left-over file is no lock). DF_EINPUT if
+ * another process holds it. *fd >= 0 on success. */
+int outdir_lock(const char *dir, int *fd, df_error *e);
+void outdir_unlock(int fd);
+/* DF_EINPUT if another process holds dir's lock; creates nothing. */
+int outdir_check_unused(const char *dir, df_error *e);
 
 #endif

@@ -711,8 +711,10 @@ int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_
     ckpt_data d;
     df_params p;
     *finished = 0;
-    int rc = ckpt_load_check(dir, &d, &p, e);
-    if (rc)
+    int rc;
+    /* a directory another process is writing: say so before anything else (the
+     * lock itself is taken with the run state, sim_alloc) */
+    if ((rc = outdir_check_unused(dir, e)) || (rc = ckpt_load_check(dir, &d, &p, e)))
         return rc;
     if (d.finished) {
         *finished = 1;

@@ -49,6 +49,13 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     s->until_h = INFINITY;
     s->p = *p;
     strcpy(s->dir, dir);
+    /* one writer per run directory: a second run/resume on it would truncate or
+     * interleave the first one's files */
+    int lrc = outdir_lock(dir, &s->lock_fd, e);
+    if (lrc) {
+        free(s);
+        return lrc;
+    }
 #ifdef _OPENMP
     if (p->run.threads > 0)
         omp_set_num_threads(p->run.threads);
@@ -437,5 +444,6 @@ void sim_free(struct sim *s)
     free(s->layer_broken);
     free(s->layer_broken_last);
     free(s->work_layer);
+    outdir_unlock(s->lock_fd);
     free(s);
 }

@@ -68,6 +68,7 @@ struct sim {
     volatile sig_atomic_t *stop; /* [runtime] set by SIGINT/SIGTERM handlers (may be NULL) */
     int quiet;                /* [runtime] 1: no progress line */
     double until_h;           /* [runtime] sim_run stops (with a checkpoint) at this time; INFINITY: t_end */
+    int lock_fd;              /* [runtime] outdir_lock of dir, held from sim_alloc to sim_free */
     frac_stats frac_base;     /* [ckpt] cascade counters from before a resume (issue 5): run_stats.tsv
                                * and checkpoints report frac_base + frac_get_stats(frac) */
 };
