@@ -23,6 +23,7 @@ static double nt_now(void)
 
 #define NEWTON_ETA 1e-3    /* inner CG: reduce max|r| by this factor per Newton step */
 #define NEWTON_KMAX 400    /* inner CG iteration cap */
+#define NEWTON_FLOOR 0.7   /* inner CG stops at NEWTON_FLOOR * tol_force at the latest */
 
 static int ensure(relax_solver *s, df_error *e)
 {
@@ -141,7 +142,11 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
         /* forcing term: measured, tighter inner solves do not pay (the Newton step's
          * own nonlinear error is ~0.2 res^2 here, from the rotations of bending) */
         double eta_t = fmin(0.1, fmax(NEWTON_ETA, res)); /* loose while far (nonlinear), 1e-3 near */
-        double inner_tol = fmax(0.3 * opt->tol_force, eta_t * res);
+        /* floor 0.7 tol: near the solution the step's nonlinear error (~0.2 res^2) is
+         * negligible, so the new residual is the inner one; 0.3 tol (before 2026-12-14)
+         * overshot by 3-8x and cost ~1 PCG iteration per solve after a break (50^3 onset
+         * step: 29.7 s vs 33.9 s, median of 3; same broken springs) */
+        double inner_tol = fmax(NEWTON_FLOOR * opt->tol_force, eta_t * res);
         long inner0 = inner;
         region_axpby(R, -1.0, g, 0.0, r);
         memset(dx, 0, sizeof(double) * s->n3);
