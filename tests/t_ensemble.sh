@@ -100,6 +100,8 @@ $DRYFRAC ensemble $P --seeds 1-3 --sweep water.d_g=0.100,0.050 -o "$T/serial" > 
 grep -q "another ensemble" "$T/other.out" || die "other seeds: message $(cat "$T/other.out")"
 $DRYFRAC ensemble $P -s run.seed=5 $E -s water.E_p=0.02 -o "$T/serial" > "$T/other2.out" 2>&1; rc=$?
 [ $rc -eq 2 ] || die "other parameters on an ensemble dir: exit $rc, expected 2"
+$DRYFRAC resume "$T/serial" --until 5 > /dev/null 2>&1; rc=$?
+[ $rc -eq 2 ] || die "resume --until on an ensemble dir: exit $rc, expected 2"
 (cd "$T/serial" && find . -type f | sort | xargs md5sum) > "$T/after"
 cmp -s "$T/before" "$T/after" || die "a refused ensemble command changed files"
 $DRYFRAC ensemble $P --seeds 3-1 -o "$T/bad" > /dev/null 2>&1; [ $? -eq 2 ] || die "--seeds 3-1 accepted"

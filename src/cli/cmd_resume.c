@@ -3,6 +3,7 @@
  * ensemble directory (finished members kept, the others resumed or started).
  * --until H stops at simulated time H (checkpoint written, exit 0, resumable).
  * Exit 0 done (or already finished), 2 bad/corrupt/mismatched checkpoint, 6 interrupted. */
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
@@ -22,6 +23,11 @@ int cmd_resume(int argc, char **argv)
     if (rc)
         return cli_report(&e);
     volatile sig_atomic_t *stop = cli_install_stop_handler();
+    if (ens_is_ensemble_dir(o.positional) && isfinite(o.until_h)) {
+        df_error_set(&e, DF_EINPUT, "resume: --until applies to a single run, not to the ensemble in '%s' (resume a "
+                     "member's directory with --until instead)", o.positional);
+        return cli_report(&e);
+    }
     if (ens_is_ensemble_dir(o.positional)) {
         int rank = 0, size = 1;
         int mpi = ens_mpi_init(&argc, &argv, &rank, &size);
