@@ -576,6 +576,11 @@ int ckpt_write(const struct sim *s, df_error *e)
             (rc = ckpt_add_counter(&d, "frac_iterations", fb->iterations + fs->iterations, e)))
             goto out;
     }
+    /* the step predictor's state (sim.h): the previous equilibrium only when it is used */
+    if ((rc = ckpt_add_counter(&d, "predict_ok", s->predict_ok, e)) ||
+        (s->predict_ok &&
+         (rc = ckpt_add_array(&d, "positions_prev", s->x_prev, 3 * lattice_n_nodes(s->lat), e))))
+        goto out;
     rc = ckpt_file_write(s->dir, &d, e);
 out:
     free(lb);
@@ -787,6 +792,14 @@ int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_
         goto out;
     lattice_set_theta(s->lat, water_theta_nodes(s->water), p.water.theta_S, p.elastic.kappa);
     frac_refresh(s->frac);
+    {
+        const ckpt_array *xp = ckpt_get_array(&d, "positions_prev");
+        int64_t ok = 0;
+        if (!ckpt_get_counter(&d, "predict_ok", &ok, NULL) && ok && xp && xp->n == 3 * d.n_nodes) {
+            memcpy(s->x_prev, xp->v, xp->n * sizeof(double));
+            s->predict_ok = 1;
+        }
+    }
     ckpt_data_free(&d);
     progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0);
     /* 3. continue */
