@@ -6,20 +6,15 @@
 #include <string.h>
 
 #include "check.h"
+#include "fixture.h"
 #include "core/rng.h"
 #include "fracture/fracture.h"
 
 static lattice *make(int n, df_params *p)
 {
-    df_error e;
     params_default(p);
     p->lattice.N_x = p->lattice.N_y = p->lattice.N_z = n;
-    lattice *L = NULL;
-    if (lattice_create(p, &L, &e)) {
-        fprintf(stderr, "lattice_create: %s\n", e.msg);
-        exit(1);
-    }
-    return L;
+    return fixture_lattice_p(p);
 }
 
 /* top dry, bottom wet: the top shrinks and cracks (front at Z = centre) */

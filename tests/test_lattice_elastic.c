@@ -8,22 +8,17 @@
 #include <string.h>
 
 #include "check.h"
+#include "fixture.h"
 #include "lattice/lattice_impl.h"
 
 static lattice *make(int n, double k1, double k2)
 {
     df_params p;
-    df_error e;
     params_default(&p);
     p.lattice.N_x = p.lattice.N_y = p.lattice.N_z = n;
     p.elastic.k1 = k1;
     p.elastic.k2 = k2;
-    lattice *L = NULL;
-    if (lattice_create(&p, &L, &e) != DF_OK) {
-        fprintf(stderr, "%s\n", e.msg);
-        exit(1);
-    }
-    return L;
+    return fixture_lattice_p(&p);
 }
 
 /* energy density W at interior node (2,2,2) for displacement gradient eps (symmetric) */

@@ -158,7 +158,7 @@ static size_t box_nodes(const int lo[3], const int hi[3])
 
 static void update_forces(frac_state *f, const int lo[3], const int hi[3])
 {
-    lattice_spring_forces_box(f->lat, lo, hi, f->force, 1);
+    lattice_spring_forces_box(f->lat, lo, hi, f->force);
 }
 
 /* |F_alpha| of the nodes in [lo,hi] from the cached forces (eq. 3). */
@@ -264,35 +264,30 @@ static void update_box(frac_state *f, const int lo[3], const int hi[3])
     f->st.wall_scan += progress_now() - t0;
 }
 
-void frac_refresh(frac_state *f)
+/* Full refresh: every force, then every node residual |F_alpha| — from the
+ * cached forces, or (g != NULL, after a global solve) from the solver's final
+ * gradient g = dE/dr, the quantity the solve was stopped on, which saves a
+ * second pass over the springs. */
+static void refresh_all(frac_state *f, const double *g)
 {
     double t0 = progress_now();
     int lo[3] = {0, 0, 0}, hi[3] = {f->sx - 1, f->sy - 1, f->sz - 1};
     update_forces(f, lo, hi);
-    update_residuals(f, lo, hi);
+    if (g) {
+        const size_t nn = f->nn;
+#pragma omp parallel for schedule(static)
+        for (size_t a = 0; a < nn; a++) {
+            const double *q = g + 3 * a;
+            f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        }
+    } else
+        update_residuals(f, lo, hi);
     update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
     update_planes(f, 0, f->sz - 1);
     f->st.wall_scan += progress_now() - t0;
 }
 
-/* Full refresh after a global solve: forces recomputed, node residuals |F_alpha|
- * taken from the solver's final gradient g = dE/dr (the same quantity the solve
- * was stopped on) instead of a second pass over the springs. */
-static void refresh_from_gradient(frac_state *f, const double *g)
-{
-    double t0 = progress_now();
-    int lo[3] = {0, 0, 0}, hi[3] = {f->sx - 1, f->sy - 1, f->sz - 1};
-    update_forces(f, lo, hi);
-    const size_t nn = f->nn;
-#pragma omp parallel for schedule(static)
-    for (size_t a = 0; a < nn; a++) {
-        const double *q = g + 3 * a;
-        f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-    }
-    update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
-    update_planes(f, 0, f->sz - 1);
-    f->st.wall_scan += progress_now() - t0;
-}
+void frac_refresh(frac_state *f) { refresh_all(f, NULL); }
 
 static void global_top2(const frac_state *f, double *m1, size_t *s1, double *m2, size_t *s2)
 {
@@ -380,7 +375,7 @@ int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e)
     f->st.iterations += rs.iterations;
     if (st)
         *st = rs;
-    refresh_from_gradient(f, relax_gradient(f->solver));
+    refresh_all(f, relax_gradient(f->solver));
     return DF_OK;
 }
 

@@ -451,19 +451,19 @@ double lattice_max_residual(const lattice *L)
 void lattice_spring_forces(const lattice *L, double *F)
 {
     int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
-    lattice_spring_forces_box(L, lo, hi, F, 1);
+    lattice_spring_forces_box(L, lo, hi, F);
 }
 
 /* Row kernel: the same arithmetic as lattice_spring_force (length of x_j - x_i,
  * minus the layer's rest length, times k) on contiguous X, so the result is
  * bit-identical to the per-spring function and the loop vectorises. */
-void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3], double *F, int parallel)
+void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3], double *F)
 {
     int clo[3], chi[3];
     if (!lat_clip_box(L, lo, hi, clo, chi))
         return;
     const size_t nbox = (size_t)(chi[0] - clo[0] + 1) * (size_t)(chi[1] - clo[1] + 1) * (size_t)(chi[2] - clo[2] + 1);
-#pragma omp parallel for schedule(static) if (parallel && nbox > 20000)
+#pragma omp parallel for schedule(static) if (nbox > 20000) /* small windows: barriers would dominate */
     for (int Z = clo[2]; Z <= chi[2]; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {
             int vlo[3], vhi[3];
@@ -474,19 +474,13 @@ void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3
                 size_t base = lattice_node(L, 0, Y, Z);
                 double *Fr = F + (size_t)d * L->n + base;
                 const uint8_t *br = L->broken + (size_t)d * L->n + base;
-                int rowok = Z >= vlo[2] && Z <= vhi[2] && Y >= vlo[1] && Y <= vhi[1];
-                int x0 = clo[0], x1 = chi[0];
-                if (!rowok) {
-                    for (int X = x0; X <= x1; X++)
-                        Fr[X] = 0.0;
-                    continue;
-                }
-                for (int X = x0; X < vlo[0] && X <= x1; X++)
-                    Fr[X] = 0.0;
-                for (int X = vhi[0] + 1; X <= x1; X++)
-                    if (X >= x0)
-                        Fr[X] = 0.0;
-                int a0 = x0 > vlo[0] ? x0 : vlo[0], a1 = x1 < vhi[0] ? x1 : vhi[0];
+                /* [a0, a1]: the box's slots of this row whose far end is inside the lattice */
+                int a0 = clo[0] > vlo[0] ? clo[0] : vlo[0], a1 = chi[0] < vhi[0] ? chi[0] : vhi[0];
+                if (Z < vlo[2] || Z > vhi[2] || Y < vlo[1] || Y > vhi[1])
+                    a1 = a0 - 1;
+                for (int X = clo[0]; X <= chi[0]; X++)
+                    if (X < a0 || X > a1)
+                        Fr[X] = 0.0; /* invalid slot */
                 const double *xi = L->x + 3 * base, *xj = L->x + 3 * (size_t)((long)base + off);
                 for (int X = a0; X <= a1; X++) {
                     double dx = xj[3 * X] - xi[3 * X], dy = xj[3 * X + 1] - xi[3 * X + 1], dz = xj[3 * X + 2] - xi[3 * X + 2];

@@ -102,8 +102,8 @@ double lattice_max_residual_box(const lattice *lat, const int lo[3], const int h
 /* Signed force of every slot (9*n_nodes values; 0 for invalid or broken). */
 void lattice_spring_forces(const lattice *lat, double *F);
 /* The same for the slots whose start node lies in box [lo,hi] (clipped); the
- * other entries of F are not touched. parallel: may use OpenMP for large boxes. */
-void lattice_spring_forces_box(const lattice *lat, const int lo[3], const int hi[3], double *F, int parallel);
+ * other entries of F are not touched. OpenMP for large boxes only. */
+void lattice_spring_forces_box(const lattice *lat, const int lo[3], const int hi[3], double *F);
 /* Most loaded spring starting at a node of the box: tension k(|r|-a) if
  * magnitude = 0, else |force|. Ties: lowest sid. Returns sid (SIZE_MAX if none),
  * its (signed or absolute) force in *fmax. */

@@ -803,11 +803,7 @@ int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_
     ckpt_data_free(&d);
     progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0);
     /* 3. continue */
-    rc = sim_run(s, e);
-    if (!rc && s->step >= s->n_steps) /* else stopped at until_h: sim_run wrote the checkpoint */
-        rc = sim_finish(s, e);
-    else if (rc == DF_EINTR)
-        sim_flush(s, NULL);
+    rc = sim_run_close(s, e);
 out:
     ckpt_data_free(&d);
     water_free(wv);

@@ -66,9 +66,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     s->layer_broken = calloc((size_t)s->n_layers, sizeof(long));
     s->layer_broken_last = calloc((size_t)s->n_layers, sizeof(long));
     s->work_layer = calloc((size_t)s->n_layers, sizeof(double));
-    s->x_prev = malloc(sizeof(double) * 3 * (size_t)(p->lattice.N_x + 1) * (size_t)(p->lattice.N_y + 1) *
-                       (size_t)(p->lattice.N_z + 1));
-    if (!s->layer_broken || !s->layer_broken_last || !s->work_layer || !s->x_prev) {
+    if (!s->layer_broken || !s->layer_broken_last || !s->work_layer) {
         sim_free(s);
         return df_error_set(e, DF_EMEM, "run: out of memory");
     }
@@ -79,6 +77,10 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
         (rc = water_create(p, &s->water, e))) {
         sim_free(s);
         return rc;
+    }
+    if (!(s->x_prev = malloc(3 * lattice_n_nodes(s->lat) * sizeof *s->x_prev))) {
+        sim_free(s);
+        return df_error_set(e, DF_EMEM, "run: out of memory");
     }
     lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
     if ((rc = frac_create(s->lat, s->solver, &fo, &s->frac, e))) {
@@ -386,12 +388,18 @@ int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *st
         return rc;
     s->quiet = quiet;
     s->stop = stop;
-    rc = sim_run(s, e);
-    if (!rc)
+    rc = sim_run_close(s, e);
+    sim_free(s);
+    return rc;
+}
+
+int sim_run_close(struct sim *s, df_error *e)
+{
+    int rc = sim_run(s, e);
+    if (!rc && s->step >= s->n_steps)
         rc = sim_finish(s, e);
     else if (rc == DF_EINTR)
         sim_flush(s, NULL);
-    sim_free(s);
     return rc;
 }
 

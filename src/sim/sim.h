@@ -100,6 +100,11 @@ int sim_step(struct sim *s, df_error *e);
  * and the stop flag checked between steps (then: checkpoint, DF_EINTR). */
 int sim_run(struct sim *s, df_error *e);
 
+/* sim_run, then sim_finish (run_stats.tsv) if t_end was reached; after an
+ * interruption (DF_EINTR) the outputs flushed; stopped at until_h: nothing more
+ * (sim_run wrote the checkpoint). */
+int sim_run_close(struct sim *s, df_error *e);
+
 /* The whole life of a fresh run into dir (already prepared): create, run to t_end,
  * finish (run_stats.tsv) or, when stopped by *stop, flush after the checkpoint
  * (DF_EINTR); quiet suppresses the progress line. */
