@@ -3,7 +3,8 @@
 # uninterrupted run: after SIGTERM (clean checkpoint, exit 6), after kill -9 at
 # several moments between checkpoints (outputs past the checkpoint truncated and
 # rewritten), after kill -9 in the middle of writing a checkpoint (test hook
-# DRYFRAC_CKPT_DELAY_MS holds the temporary file before the rename), after a
+# DRYFRAC_CKPT_DELAY_MS holds the temporary file before the rename), after kill -9
+# between the last outputs and the checkpoint that marks the run finished, after a
 # chain of interruptions, with another thread count on resume, and in --until
 # chunks; a directory a run is writing cannot be resumed or --force'd. A finished run
 # resumes to "already finished", exit 0, nothing changed. Small lattice (8^3).
@@ -109,6 +110,21 @@ $DRYFRAC resume "$d" 2>>"$d.err" || die "mid-checkpoint: resume failed: $(tail -
 rm -f "$d/checkpoint.h5.tmp" # the next checkpoint write replaces it; a leftover is harmless
 same_run "$T/ref" "$d" "kill-9 mid-checkpoint"
 echo "kill -9 mid-checkpoint: resumed from the previous checkpoint"
+
+# 3b. kill -9 at t_end after the outputs are complete but before the checkpoint that
+#     marks the run finished has landed (the hook holds it): that checkpoint is written
+#     last, so resume must redo the last stretch rather than call the run finished
+d="$T/finkill"
+DRYFRAC_CKPT_DELAY_MS=300 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+i=0
+while ! { [ -e "$d/run_stats.tsv" ] && [ -e "$d/checkpoint.h5.tmp" ]; } && [ $i -lt 1500 ]; do sleep 0.01; i=$((i+1)); done
+[ -e "$d/checkpoint.h5.tmp" ] && [ -e "$d/run_stats.tsv" ] || die "final checkpoint: never saw run_stats.tsv beside checkpoint.h5.tmp"
+kill -9 $pid; wait $pid 2>/dev/null
+$DRYFRAC resume "$d" > "$d.out" 2>>"$d.err" || die "final checkpoint: resume failed: $(tail -1 "$d.err")"
+grep -q "already finished" "$d.out" && die "final checkpoint: a run killed before its finished checkpoint was called finished"
+rm -f "$d/checkpoint.h5.tmp"
+same_run "$T/ref" "$d" "kill-9 before the finished checkpoint"
+echo "kill -9 between the last outputs and the finished checkpoint: resumed"
 
 # 4. a chain: SIGTERM, resume with 2 threads, SIGTERM again, resume
 d="$T/chain"

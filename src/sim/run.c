@@ -377,7 +377,9 @@ int sim_run(struct sim *s, df_error *e)
         if (due && s->step < s->n_steps && (rc = checkpoint(s, e)))
             return rc;
     }
-    return checkpoint(s, e);
+    /* at t_end the 'finished' checkpoint is written by sim_run_close after the
+     * outputs are complete: a kill in between must leave a resumable run */
+    return s->step >= s->n_steps ? DF_OK : checkpoint(s, e);
 }
 
 int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *stop, int quiet, df_error *e)
@@ -396,9 +398,12 @@ int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *st
 int sim_run_close(struct sim *s, df_error *e)
 {
     int rc = sim_run(s, e);
-    if (!rc && s->step >= s->n_steps)
-        rc = sim_finish(s, e);
-    else if (rc == DF_EINTR)
+    if (!rc && s->step >= s->n_steps) {
+        /* outputs first (run_stats.tsv, files closed, water recorder flushed),
+         * then the checkpoint that marks the run finished */
+        if (!(rc = sim_finish(s, e)))
+            rc = ckpt_write(s, e);
+    } else if (rc == DF_EINTR)
         sim_flush(s, NULL);
     return rc;
 }

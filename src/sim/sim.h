@@ -97,10 +97,13 @@ int sim_reopen_outputs(struct sim *s, df_error *e);
 int sim_step(struct sim *s, df_error *e);
 
 /* Steps until t_end (or until_h, whichever first), with checkpoints (run.checkpoint_every_h, run.checkpoint_wall_s)
- * and the stop flag checked between steps (then: checkpoint, DF_EINTR). */
+ * and the stop flag checked between steps (then: checkpoint, DF_EINTR); the final
+ * checkpoint at until_h here, the one at t_end by sim_run_close. */
 int sim_run(struct sim *s, df_error *e);
 
-/* sim_run, then sim_finish (run_stats.tsv) if t_end was reached; after an
+/* sim_run, then, if t_end was reached, sim_finish (run_stats.tsv, files closed)
+ * and only then the checkpoint marked finished (a kill before it leaves the
+ * previous checkpoint, so resume redoes the last stretch); after an
  * interruption (DF_EINTR) the outputs flushed; stopped at until_h: nothing more
  * (sim_run wrote the checkpoint). */
 int sim_run_close(struct sim *s, df_error *e);
