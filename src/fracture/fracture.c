@@ -149,8 +149,6 @@ void frac_free(frac_state *f)
 /* --- caches ------------------------------------------------------------- */
 
 /* Forces of all springs whose origin lies in [lo,hi] (already clipped). */
-/* parallel regions only for large boxes: small windows are pure barrier overhead */
-#define FRAC_PAR_NODES 20000
 static size_t box_nodes(const int lo[3], const int hi[3])
 {
     return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
@@ -165,7 +163,7 @@ static void update_forces(frac_state *f, const int lo[3], const int hi[3])
 static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
 {
     const double *r = lattice_positions_const(f->lat);
-#pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > FRAC_PAR_NODES)
+#pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > LAT_PAR_NODES)
     for (int Z = lo[2]; Z <= hi[2]; Z++)
         for (int Y = lo[1]; Y <= hi[1]; Y++)
             for (int X = lo[0]; X <= hi[0]; X++) {
@@ -195,7 +193,7 @@ static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
 
 static void update_rows(frac_state *f, int Z0, int Z1, int Y0, int Y1)
 {
-#pragma omp parallel for schedule(static) if ((size_t)(Z1 - Z0 + 1) * (size_t)(Y1 - Y0 + 1) * (size_t)f->sx > FRAC_PAR_NODES)
+#pragma omp parallel for schedule(static) if ((size_t)(Z1 - Z0 + 1) * (size_t)(Y1 - Y0 + 1) * (size_t)f->sx > LAT_PAR_NODES)
     for (int Z = Z0; Z <= Z1; Z++)
         for (int Y = Y0; Y <= Y1; Y++) {
             double m1 = -INFINITY, m2 = -INFINITY;

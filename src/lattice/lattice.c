@@ -463,7 +463,7 @@ void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3
     if (!lat_clip_box(L, lo, hi, clo, chi))
         return;
     const size_t nbox = (size_t)(chi[0] - clo[0] + 1) * (size_t)(chi[1] - clo[1] + 1) * (size_t)(chi[2] - clo[2] + 1);
-#pragma omp parallel for schedule(static) if (nbox > 20000) /* small windows: barriers would dominate */
+#pragma omp parallel for schedule(static) if (nbox > LAT_PAR_NODES)
     for (int Z = clo[2]; Z <= chi[2]; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {
             int vlo[3], vhi[3];

@@ -20,6 +20,10 @@
 
 #define LAT_NDIR 9
 
+/* Boxes of more nodes than this run their loops in parallel; below it an OpenMP
+ * region's barriers cost more than the work (windows of a few hundred nodes). */
+#define LAT_PAR_NODES 20000
+
 typedef struct lattice lattice;
 
 extern const int LAT_DIR[LAT_NDIR][3];
