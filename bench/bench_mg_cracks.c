@@ -1,0 +1,149 @@
+/* bench_mg_cracks.c — quality of the multigrid-preconditioned global solve on a
+ * real crack state (issue 4): how many inner PCG iterations the warm global
+ * solve after one break needs, as the cascade does it (break, window solve of
+ * half-width 3, global solve to tol_force).
+ * usage: bench_mg_cracks RUN_DIR [sites=8] [threads]
+ * Loads RUN_DIR/checkpoint.h5, relaxes globally to tol_force/10, then for the
+ * `sites` most stretched springs (at least 6 nodes apart; state restored between):
+ * breaks it, solves the window, then globally; prints per site the residual
+ * left by the window, Newton and inner iterations, wall time, and the medians. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/params.h"
+#include "lattice/lattice.h"
+#include "sim/checkpoint.h"
+#include "solve/relax.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_dbl);
+    return n ? (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2])) : 0.0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_mg_cracks RUN_DIR [sites] [threads]\n");
+        return 2;
+    }
+    int sites = argc > 2 ? atoi(argv[2]) : 8;
+    if (sites < 1 || sites > 1000)
+        sites = 8;
+#ifdef _OPENMP
+    if (argc > 3)
+        omp_set_num_threads(atoi(argv[3]));
+#endif
+    df_error e;
+    df_error_clear(&e);
+    ckpt_data d;
+    ckpt_data_init(&d);
+    df_params p;
+    params_default(&p);
+    if (ckpt_load_check(argv[1], &d, &p, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        return 2;
+    }
+    lattice *L = NULL;
+    relax_solver *S = NULL;
+    if (lattice_create(&p, &L, &e) || relax_create(L, &S, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        return 1;
+    }
+    lattice_set_theta(L, d.theta_L, p.water.theta_S, p.elastic.kappa);
+    memcpy(lattice_positions(L), d.positions, 3 * d.n_nodes * sizeof(double));
+    lattice_set_broken_flags(L, d.broken, d.n_slots);
+    size_t nn = lattice_n_nodes(L), ns = lattice_n_slots(L);
+    int sx, sy, sz;
+    lattice_dims(L, &sx, &sy, &sz);
+    relax_options ro;
+    relax_options_from_params(&p, &ro);
+    const double tol = ro.tol_force;
+    relax_stats st;
+    ro.tol_force = 0.1 * tol;
+    if (relax_solve(S, &ro, &st, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        return 1;
+    }
+    ro.tol_force = tol;
+    printf("t = %.1f h, broken %zu, start relaxed to %.1e (%ld Newton, %ld inner)\n", d.t_h, lattice_n_broken(L),
+           st.max_residual, st.iterations, relax_last_inner_iterations(S));
+    double *P0 = malloc(3 * nn * sizeof(double)), *f0 = malloc(ns * sizeof(double));
+    uint8_t *B0 = malloc(ns);
+    size_t *site = malloc((size_t)sites * sizeof(size_t));
+    double *inner = malloc((size_t)sites * sizeof(double)), *secs = malloc((size_t)sites * sizeof(double));
+    if (!P0 || !f0 || !B0 || !site || !inner || !secs) {
+        fprintf(stderr, "out of memory\n");
+        return 1;
+    }
+    memcpy(P0, lattice_positions(L), 3 * nn * sizeof(double));
+    memcpy(B0, lattice_broken_flags(L), ns);
+    lattice_spring_forces(L, f0);
+    int got = 0;
+    for (int pass = 0; got < sites; pass++) {
+        size_t best = SIZE_MAX;
+        for (size_t s = 0; s < ns; s++)
+            if (f0[s] > 0 && !B0[s] && (best == SIZE_MAX || f0[s] > f0[best]))
+                best = s;
+        if (best == SIZE_MAX || pass > 100000)
+            break;
+        int X, Y, Z, dd, ok = 1;
+        lattice_spring_ends(L, best, &X, &Y, &Z, &dd);
+        for (int k = 0; k < got; k++) {
+            int X2, Y2, Z2, d2;
+            lattice_spring_ends(L, site[k], &X2, &Y2, &Z2, &d2);
+            if (abs(X2 - X) < 6 && abs(Y2 - Y) < 6 && abs(Z2 - Z) < 6)
+                ok = 0;
+        }
+        if (ok)
+            site[got++] = best;
+        f0[best] = -f0[best]; /* taken (sign restored below) */
+    }
+    for (size_t s = 0; s < ns; s++)
+        f0[s] = fabs(f0[s]);
+    printf("site  X  Y  Z  d  f/Fc     window_res  newton inner  global_s\n");
+    for (int k = 0; k < got; k++) {
+        size_t s = site[k];
+        int X, Y, Z, dd;
+        lattice_spring_ends(L, s, &X, &Y, &Z, &dd);
+        lattice_break(L, s);
+        relax_notify_break(S, s);
+        int lo[3] = {X - 3, Y - 3, Z - 3}, hi[3] = {X + 3, Y + 3, Z + 3};
+        relax_solve_box(S, lo, hi, &ro, &st, &e);
+        double wres = lattice_max_residual(L);
+        if (relax_solve(S, &ro, &st, &e)) {
+            fprintf(stderr, "%s\n", e.msg);
+            return 1;
+        }
+        inner[k] = (double)relax_last_inner_iterations(S);
+        secs[k] = st.seconds;
+        printf("%-4d %2d %2d %2d  %d  %.5f  %.2e    %ld      %2.0f   %.3f\n", k, X, Y, Z, dd, f0[s] / p.elastic.F_c, wres,
+               st.iterations, inner[k], secs[k]);
+        memcpy(lattice_positions(L), P0, 3 * nn * sizeof(double));
+        lattice_set_broken_flags(L, B0, ns);
+    }
+    printf("median over %d sites: %.1f inner PCG iterations, %.3f s per global solve\n", got, median(inner, got),
+           median(secs, got));
+    free(P0);
+    free(f0);
+    free(B0);
+    free(site);
+    free(inner);
+    free(secs);
+    relax_free(S);
+    lattice_free(L);
+    ckpt_data_free(&d);
+    return 0;
+}
