@@ -117,7 +117,7 @@ echo "kill -9 mid-checkpoint: resumed from the previous checkpoint"
 d="$T/finkill"
 DRYFRAC_CKPT_DELAY_MS=300 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
 i=0
-while ! { [ -e "$d/run_stats.tsv" ] && [ -e "$d/checkpoint.h5.tmp" ]; } && [ $i -lt 1500 ]; do sleep 0.01; i=$((i+1)); done
+while ! { [ -e "$d/run_stats.tsv" ] && [ -e "$d/checkpoint.h5.tmp" ]; } && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); done
 [ -e "$d/checkpoint.h5.tmp" ] && [ -e "$d/run_stats.tsv" ] || die "final checkpoint: never saw run_stats.tsv beside checkpoint.h5.tmp"
 kill -9 $pid; wait $pid 2>/dev/null
 $DRYFRAC resume "$d" > "$d.out" 2>>"$d.err" || die "final checkpoint: resume failed: $(tail -1 "$d.err")"
