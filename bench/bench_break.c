@@ -16,6 +16,7 @@
 #include "lattice/lattice.h"
 #include "sim/checkpoint.h"
 #include "solve/relax.h"
+#include "bench_state.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -49,22 +50,10 @@ int main(int argc, char **argv)
     df_error e;
     df_error_clear(&e);
     ckpt_data d;
-    ckpt_data_init(&d);
     df_params p;
-    params_default(&p);
-    if (ckpt_load_check(argv[1], &d, &p, &e)) {
-        fprintf(stderr, "%s\n", e.msg);
-        return 2;
-    }
     lattice *L;
     relax_solver *S;
-    if (lattice_create(&p, &L, &e) || relax_create(L, &S, &e)) {
-        fprintf(stderr, "%s\n", e.msg);
-        return 1;
-    }
-    lattice_set_theta(L, d.theta_L, p.water.theta_S, p.elastic.kappa);
-    memcpy(lattice_positions(L), d.positions, 3 * d.n_nodes * sizeof(double));
-    lattice_set_broken_flags(L, d.broken, d.n_slots);
+    bench_load_state(argv[1], &d, &p, &L, &S);
     size_t nn = lattice_n_nodes(L), ns = lattice_n_slots(L);
     int sx, sy, sz;
     lattice_dims(L, &sx, &sy, &sz);
