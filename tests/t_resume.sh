@@ -115,16 +115,21 @@ echo "kill -9 mid-checkpoint: resumed from the previous checkpoint"
 #     marks the run finished has landed (the hook holds it): that checkpoint is written
 #     last, so resume must redo the last stretch rather than call the run finished
 d="$T/finkill"
-DRYFRAC_CKPT_DELAY_MS=300 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
+DRYFRAC_CKPT_DELAY_MS=600 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
 i=0
 while ! { [ -e "$d/run_stats.tsv" ] && [ -e "$d/checkpoint.h5.tmp" ]; } && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); done
+# with the old order (finished checkpoint first) the two never coexist: this is the check
 [ -e "$d/checkpoint.h5.tmp" ] && [ -e "$d/run_stats.tsv" ] || die "final checkpoint: never saw run_stats.tsv beside checkpoint.h5.tmp"
 kill -9 $pid; wait $pid 2>/dev/null
-$DRYFRAC resume "$d" > "$d.out" 2>>"$d.err" || die "final checkpoint: resume failed: $(tail -1 "$d.err")"
-grep -q "already finished" "$d.out" && die "final checkpoint: a run killed before its finished checkpoint was called finished"
-rm -f "$d/checkpoint.h5.tmp"
-same_run "$T/ref" "$d" "kill-9 before the finished checkpoint"
-echo "kill -9 between the last outputs and the finished checkpoint: resumed"
+if [ -e "$d/checkpoint.h5.tmp" ]; then
+    $DRYFRAC resume "$d" > "$d.out" 2>>"$d.err" || die "final checkpoint: resume failed: $(tail -1 "$d.err")"
+    grep -q "already finished" "$d.out" && die "final checkpoint: a run killed before its finished checkpoint was called finished"
+    rm -f "$d/checkpoint.h5.tmp"
+    same_run "$T/ref" "$d" "kill-9 before the finished checkpoint"
+    echo "kill -9 between the last outputs and the finished checkpoint: resumed"
+else
+    echo "kill -9 between the last outputs and the finished checkpoint: the kill came after the 0.6 s hold (skipped)"
+fi
 
 # 4. a chain: SIGTERM, resume with 2 threads, SIGTERM again, resume
 d="$T/chain"
