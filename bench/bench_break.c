@@ -18,9 +18,6 @@
 #include "solve/relax.h"
 #include "bench_state.h"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 static int cheb(const lattice *L, size_t sid, const int c[3])
 {
@@ -38,15 +35,7 @@ static int cheb(const lattice *L, size_t sid, const int c[3])
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) {
-        fprintf(stderr, "usage: bench_break RUN_DIR [sites] [threads]\n");
-        return 2;
-    }
-    int sites = argc > 2 ? atoi(argv[2]) : 3;
-#ifdef _OPENMP
-    if (argc > 3)
-        omp_set_num_threads(atoi(argv[3]));
-#endif
+    int sites = bench_args(argc, argv, "bench_break", 3);
     df_error e;
     df_error_clear(&e);
     ckpt_data d;

@@ -18,9 +18,6 @@
 #include "solve/relax.h"
 #include "bench_state.h"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 static int cmp_dbl(const void *a, const void *b)
 {
@@ -36,17 +33,7 @@ static double median(double *v, int n)
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) {
-        fprintf(stderr, "usage: bench_mg_cracks RUN_DIR [sites] [threads]\n");
-        return 2;
-    }
-    int sites = argc > 2 ? atoi(argv[2]) : 8;
-    if (sites < 1 || sites > 1000)
-        sites = 8;
-#ifdef _OPENMP
-    if (argc > 3)
-        omp_set_num_threads(atoi(argv[3]));
-#endif
+    int sites = bench_args(argc, argv, "bench_mg_cracks", 8);
     df_error e;
     df_error_clear(&e);
     ckpt_data d;
