@@ -23,12 +23,12 @@ int cmd_resume(int argc, char **argv)
     if (rc)
         return cli_report(&e);
     volatile sig_atomic_t *stop = cli_install_stop_handler();
-    if (ens_is_ensemble_dir(o.positional) && isfinite(o.until_h)) {
-        df_error_set(&e, DF_EINPUT, "resume: --until applies to a single run, not to the ensemble in '%s' (resume a "
-                     "member's directory with --until instead)", o.positional);
-        return cli_report(&e);
-    }
     if (ens_is_ensemble_dir(o.positional)) {
+        if (isfinite(o.until_h)) {
+            df_error_set(&e, DF_EINPUT, "resume: --until applies to a single run, not to the ensemble in '%s' (resume "
+                         "a member's directory with --until instead)", o.positional);
+            return cli_report(&e);
+        }
         int rank = 0, size = 1;
         int mpi = ens_mpi_init(&argc, &argv, &rank, &size);
         rc = ens_run_all(o.positional, NULL, 0, o.jobs, rank, size, ens_run_member_sim, (void *)stop,
