@@ -12,12 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/params.h"
-#include "lattice/lattice.h"
-#include "sim/checkpoint.h"
-#include "solve/relax.h"
 #include "bench_state.h"
-
 
 static int cheb(const lattice *L, size_t sid, const int c[3])
 {
@@ -36,22 +31,20 @@ static int cheb(const lattice *L, size_t sid, const int c[3])
 int main(int argc, char **argv)
 {
     int sites = bench_args(argc, argv, "bench_break", 3);
+    bench_state b;
+    bench_state_load(argv[1], &b);
+    lattice *L = b.L;
+    relax_solver *S = b.S;
     df_error e;
     df_error_clear(&e);
-    ckpt_data d;
-    df_params p;
-    lattice *L;
-    relax_solver *S;
-    bench_load_state(argv[1], &d, &p, &L, &S);
     size_t nn = lattice_n_nodes(L), ns = lattice_n_slots(L);
     int sx, sy, sz;
     lattice_dims(L, &sx, &sy, &sz);
-    relax_options ro;
-    relax_options_from_params(&p, &ro);
+    relax_options ro = b.ro;
     ro.tol_force = 1e-10;
     relax_stats st;
     relax_solve(S, &ro, &st, &e);
-    printf("t = %.1f h, broken %zu, global to %.1e: %.2f s\n", d.t_h, lattice_n_broken(L), st.max_residual, st.seconds);
+    printf("t = %.1f h, broken %zu, global to %.1e: %.2f s\n", b.d.t_h, lattice_n_broken(L), st.max_residual, st.seconds);
     double *P0 = malloc(3 * nn * sizeof(double)), *f0 = malloc(ns * sizeof(double)), *fE = malloc(ns * sizeof(double)),
            *fw = malloc(ns * sizeof(double));
     uint8_t *B0 = malloc(ns);
@@ -87,7 +80,7 @@ int main(int argc, char **argv)
         int X, Y, Z, dd;
         lattice_spring_ends(L, s, &X, &Y, &Z, &dd);
         int c[3] = {X, Y, Z};
-        printf("\nsite %d: spring %zu at (%d,%d,%d) d=%d, f/Fc = %.4f\n", k, s, X, Y, Z, dd, f0[s] / p.elastic.F_c);
+        printf("\nsite %d: spring %zu at (%d,%d,%d) d=%d, f/Fc = %.4f\n", k, s, X, Y, Z, dd, f0[s] / b.p.elastic.F_c);
         lattice_break(L, s);
         relax_solve(S, &ro, &st, &e);
         lattice_spring_forces(L, fE);
@@ -106,7 +99,7 @@ int main(int argc, char **argv)
         for (size_t q = 0; q < ns; q++)
             if (fE[q] > fE[t1])
                 t1 = q;
-        printf("  exact top: %zu f/Fc %.5f dist %d\n", t1, fE[t1] / p.elastic.F_c, cheb(L, t1, c));
+        printf("  exact top: %zu f/Fc %.5f dist %d\n", t1, fE[t1] / b.p.elastic.F_c, cheb(L, t1, c));
         printf("  w   box_s   it  shell_res  err_d<=2  err_in   err_out  err_top  ratio\n");
         for (int iw = 0; iw < nw; iw++) {
             int w = W[iw];
@@ -150,8 +143,6 @@ int main(int argc, char **argv)
     free(B0);
     free(site);
     free(tmp);
-    relax_free(S);
-    lattice_free(L);
-    ckpt_data_free(&d);
+    bench_state_free(&b);
     return 0;
 }

@@ -12,12 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/params.h"
-#include "lattice/lattice.h"
-#include "sim/checkpoint.h"
-#include "solve/relax.h"
 #include "bench_state.h"
-
 
 static int cmp_dbl(const void *a, const void *b)
 {
@@ -34,18 +29,14 @@ static double median(double *v, int n)
 int main(int argc, char **argv)
 {
     int sites = bench_args(argc, argv, "bench_mg_cracks", 8);
+    bench_state b;
+    bench_state_load(argv[1], &b);
+    lattice *L = b.L;
+    relax_solver *S = b.S;
     df_error e;
     df_error_clear(&e);
-    ckpt_data d;
-    df_params p;
-    lattice *L = NULL;
-    relax_solver *S = NULL;
-    bench_load_state(argv[1], &d, &p, &L, &S);
     size_t nn = lattice_n_nodes(L), ns = lattice_n_slots(L);
-    int sx, sy, sz;
-    lattice_dims(L, &sx, &sy, &sz);
-    relax_options ro;
-    relax_options_from_params(&p, &ro);
+    relax_options ro = b.ro;
     const double tol = ro.tol_force;
     relax_stats st;
     ro.tol_force = 0.1 * tol;
@@ -54,7 +45,7 @@ int main(int argc, char **argv)
         return 1;
     }
     ro.tol_force = tol;
-    printf("t = %.1f h, broken %zu, start relaxed to %.1e (%ld Newton, %ld inner)\n", d.t_h, lattice_n_broken(L),
+    printf("t = %.1f h, broken %zu, start relaxed to %.1e (%ld Newton, %ld inner)\n", b.d.t_h, lattice_n_broken(L),
            st.max_residual, st.iterations, relax_last_inner_iterations(S));
     double *P0 = malloc(3 * nn * sizeof(double)), *f0 = malloc(ns * sizeof(double));
     uint8_t *B0 = malloc(ns);
@@ -105,7 +96,7 @@ int main(int argc, char **argv)
         }
         inner[k] = (double)relax_last_inner_iterations(S);
         secs[k] = st.seconds;
-        printf("%-4d %2d %2d %2d  %d  %.5f  %.2e    %ld      %2.0f   %.3f\n", k, X, Y, Z, dd, f0[s] / p.elastic.F_c, wres,
+        printf("%-4d %2d %2d %2d  %d  %.5f  %.2e    %ld      %2.0f   %.3f\n", k, X, Y, Z, dd, f0[s] / b.p.elastic.F_c, wres,
                st.iterations, inner[k], secs[k]);
         memcpy(lattice_positions(L), P0, 3 * nn * sizeof(double));
         lattice_set_broken_flags(L, B0, ns);
@@ -118,8 +109,6 @@ int main(int argc, char **argv)
     free(site);
     free(inner);
     free(secs);
-    relax_free(S);
-    lattice_free(L);
-    ckpt_data_free(&d);
+    bench_state_free(&b);
     return 0;
 }

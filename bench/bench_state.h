@@ -1,7 +1,7 @@
 /* bench_state.h — shared by the benches that start from a run's checkpoint
- * (bench_break, bench_mg_cracks): their command line, and load RUN_DIR/checkpoint.h5 and rebuild the
- * lattice (theta, positions, broken flags) and a solver on it. Exits with the
- * error message if anything fails: these are tools, not library code. */
+ * (bench_break, bench_mg_cracks): their command line, and the run state rebuilt
+ * from RUN_DIR/checkpoint.h5 (bench_state_load / bench_state_free). Exits with
+ * the error message if anything fails: these are tools, not library code. */
 #ifndef DF_BENCH_STATE_H
 #define DF_BENCH_STATE_H
 
@@ -36,22 +36,42 @@ static inline int bench_args(int argc, char **argv, const char *name, int def)
     return sites;
 }
 
-static inline void bench_load_state(const char *dir, ckpt_data *d, df_params *p, lattice **L, relax_solver **S)
+/* A run's state rebuilt from its checkpoint: the checkpoint data, its parameters
+ * and solver options, the lattice (theta, positions, broken flags), a solver on it. */
+typedef struct bench_state {
+    ckpt_data d;
+    df_params p;
+    relax_options ro;
+    lattice *L;
+    relax_solver *S;
+} bench_state;
+
+static inline void bench_state_load(const char *dir, bench_state *b)
 {
     df_error e;
     df_error_clear(&e);
-    ckpt_data_init(d);
-    params_default(p);
-    if (ckpt_load_check(dir, d, p, &e) || lattice_create(p, L, &e) || relax_create(*L, S, &e)) {
+    b->L = NULL;
+    b->S = NULL;
+    ckpt_data_init(&b->d);
+    params_default(&b->p);
+    if (ckpt_load_check(dir, &b->d, &b->p, &e) || lattice_create(&b->p, &b->L, &e) || relax_create(b->L, &b->S, &e)) {
         fprintf(stderr, "%s\n", e.msg);
         exit(2);
     }
-    lattice_set_theta(*L, d->theta_L, p->water.theta_S, p->elastic.kappa);
-    memcpy(lattice_positions(*L), d->positions, 3 * d->n_nodes * sizeof(double));
-    if (lattice_set_broken_flags(*L, d->broken, d->n_slots)) {
+    relax_options_from_params(&b->p, &b->ro);
+    lattice_set_theta(b->L, b->d.theta_L, b->p.water.theta_S, b->p.elastic.kappa);
+    memcpy(lattice_positions(b->L), b->d.positions, 3 * b->d.n_nodes * sizeof(double));
+    if (lattice_set_broken_flags(b->L, b->d.broken, b->d.n_slots)) {
         fprintf(stderr, "%s: the checkpoint's broken flags do not fit the lattice\n", dir);
         exit(2);
     }
+}
+
+static inline void bench_state_free(bench_state *b)
+{
+    relax_free(b->S);
+    lattice_free(b->L);
+    ckpt_data_free(&b->d);
 }
 
 #endif
