@@ -6,7 +6,9 @@
  * Loads RUN_DIR/checkpoint.h5, relaxes globally to tol_force/10, then for the
  * `sites` most stretched springs (at least 6 nodes apart; state restored between):
  * breaks it, solves the window, then globally; prints per site the residual
- * left by the window, Newton and inner iterations, wall time, and the medians. */
+ * left by the window, Newton and inner iterations, wall time, and the medians,
+ * first with the reference (K0) multigrid, then with the multigrid rebuilt on
+ * the Hessian at the start state (elastic.precond = current), and their ratios. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -80,29 +82,43 @@ int main(int argc, char **argv)
     }
     for (size_t s = 0; s < ns; s++)
         f0[s] = fabs(f0[s]);
-    printf("site  X  Y  Z  d  f/Fc     window_res  newton inner  global_s\n");
-    for (int k = 0; k < got; k++) {
-        size_t s = site[k];
-        int X, Y, Z, dd;
-        lattice_spring_ends(L, s, &X, &Y, &Z, &dd);
-        lattice_break(L, s);
-        relax_notify_break(S, s);
-        int lo[3] = {X - 3, Y - 3, Z - 3}, hi[3] = {X + 3, Y + 3, Z + 3};
-        relax_solve_box(S, lo, hi, &ro, &st, &e);
-        double wres = lattice_max_residual(L);
-        if (relax_solve(S, &ro, &st, &e)) {
+    /* the same sites with the reference (K0) multigrid, then with the multigrid
+     * rebuilt on the Hessian at the start state (elastic.precond = current) */
+    double med_inner[2], med_secs[2];
+    for (int mode = 0; mode < 2; mode++) {
+        if (mode == 1 && relax_refresh_preconditioner(S, &e)) {
             fprintf(stderr, "%s\n", e.msg);
             return 1;
         }
-        inner[k] = (double)relax_last_inner_iterations(S);
-        secs[k] = st.seconds;
-        printf("%-4d %2d %2d %2d  %d  %.5f  %.2e    %ld      %2.0f   %.3f\n", k, X, Y, Z, dd, f0[s] / b.p.elastic.F_c, wres,
-               st.iterations, inner[k], secs[k]);
-        memcpy(lattice_positions(L), P0, 3 * nn * sizeof(double));
-        lattice_set_broken_flags(L, B0, ns);
+        printf("precond = %s\n", mode ? "current" : "reference");
+        printf("site  X  Y  Z  d  f/Fc     window_res  newton inner  global_s\n");
+        for (int k = 0; k < got; k++) {
+            size_t s = site[k];
+            int X, Y, Z, dd;
+            lattice_spring_ends(L, s, &X, &Y, &Z, &dd);
+            lattice_break(L, s);
+            relax_notify_break(S, s);
+            int lo[3] = {X - 3, Y - 3, Z - 3}, hi[3] = {X + 3, Y + 3, Z + 3};
+            relax_solve_box(S, lo, hi, &ro, &st, &e);
+            double wres = lattice_max_residual(L);
+            if (relax_solve(S, &ro, &st, &e)) {
+                fprintf(stderr, "%s\n", e.msg);
+                return 1;
+            }
+            inner[k] = (double)relax_last_inner_iterations(S);
+            secs[k] = st.seconds;
+            printf("%-4d %2d %2d %2d  %d  %.5f  %.2e    %ld      %2.0f   %.3f\n", k, X, Y, Z, dd, f0[s] / b.p.elastic.F_c,
+                   wres, st.iterations, inner[k], secs[k]);
+            memcpy(lattice_positions(L), P0, 3 * nn * sizeof(double));
+            lattice_set_broken_flags(L, B0, ns);
+        }
+        med_inner[mode] = median(inner, got);
+        med_secs[mode] = median(secs, got);
+        printf("median over %d sites: %.1f inner PCG iterations, %.3f s per global solve\n", got, med_inner[mode],
+               med_secs[mode]);
     }
-    printf("median over %d sites: %.1f inner PCG iterations, %.3f s per global solve\n", got, median(inner, got),
-           median(secs, got));
+    printf("current / reference: %.2f x inner iterations, %.2f x time per global solve\n",
+           med_inner[1] / med_inner[0], med_secs[1] / med_secs[0]);
     free(P0);
     free(f0);
     free(B0);

@@ -7,7 +7,8 @@
 # between the last outputs and the checkpoint that marks the run finished, after a
 # chain of interruptions, with another thread count on resume, and in --until
 # chunks; a directory a run is writing cannot be resumed or --force'd. A finished run
-# resumes to "already finished", exit 0, nothing changed. Small lattice (8^3).
+# resumes to "already finished", exit 0, nothing changed. The same with the
+# current-Hessian multigrid (elastic.precond = current). Small lattice (8^3).
 set -u
 DRYFRAC=${DRYFRAC:-build/dryfrac}
 T=$(mktemp -d /tmp/dryfrac_t_resume.XXXXXX)
@@ -182,6 +183,31 @@ echo "$out" | grep -q "in use" || die "run --force on a running run: message '$o
 wait $pid || die "the running run failed after the refused attempts"
 same_run "$T/ref" "$d" "run next to refused resume/run --force"
 echo "busy directory: resume and run --force refused while a run writes it"
+
+# 7. elastic.precond = current: the multigrid is rebuilt on the Hessian at every step
+#    start once cracking has begun (the switch step is checkpointed); SIGTERM at two
+#    points and a 2-thread leg resume bit for bit; the breaks are those of the
+#    default (reference-K0) run, the preconditioner does not change the physics here
+PC="$P -s elastic.precond=current"
+$DRYFRAC run $PC -o "$T/pcref" 2>"$T/pcref.err" || die "precond=current: run failed: $(tail -1 "$T/pcref.err")"
+sw=$(awk '$1 == "precond_switch_step" { print $2 }' "$T/pcref/run_stats.tsv")
+[ -n "$sw" ] && [ "$sw" -ge 0 ] || die "precond=current: no switch recorded (precond_switch_step '$sw')"
+# same springs at the same steps in the same order (force_over_Fc may differ in its last digits)
+cut -f1-8 "$T/ref/cracks.tsv" > "$T/x.a"; cut -f1-8 "$T/pcref/cracks.tsv" > "$T/x.b"
+cmp -s "$T/x.a" "$T/x.b" || die "precond=current: other breaks than the reference-K0 run ($(wc -l < "$T/x.b") vs $nref lines)"
+for at in 120 230; do
+    d="$T/pc$at"
+    $DRYFRAC run $PC -o "$d" 2>"$d.err" & pid=$!
+    wait_lines "$d" $at
+    kill -TERM $pid 2>/dev/null; wait $pid; rc=$?
+    if [ $rc -eq 6 ]; then
+        sed -i 's/^threads = 1/threads = 2/' "$d/params.ini"
+        $DRYFRAC resume "$d" 2>>"$d.err" || die "precond=current SIGTERM@$at: resume failed: $(tail -1 "$d.err")"
+        sed -i 's/^threads = 2/threads = 1/' "$d/params.ini"
+    elif [ $rc -ne 0 ]; then die "precond=current SIGTERM@$at: exit $rc"; fi
+    CKPT_DATA_ONLY=1; same_run "$T/pcref" "$d" "precond=current SIGTERM@$at, resumed with 2 threads"; CKPT_DATA_ONLY=0
+done
+echo "precond=current: switched at step $sw; SIGTERM + resume (2 threads) at two points: identical"
 
 # 6. the checkpoint is readable from h5py (where python3-h5py is installed)
 if /usr/bin/python3 -c 'import h5py' 2>/dev/null; then

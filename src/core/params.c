@@ -61,6 +61,8 @@ static const key_desc KEYS[] = {
     {"elastic", "relax", K_ENUM, OFF(elastic.relax), 0, 0, 0, "fast|exact", "re-equilibration after a break: fast (local window + gap-adaptive) | exact (global to tol_force)"},
     {"elastic", "stop", K_ENUM, OFF(elastic.stop), 0, 0, 0, "force|energy", "stopping rule: force (max|F| <= tol_force) | energy (paper: relative energy change <= tol_energy)"},
     {"elastic", "tol_energy", K_DBL, OFF(elastic.tol_energy), 0, 0, POS, NULL, "relative energy change for stop = energy (paper: 1e-4)"},
+    {"elastic", "precond", K_ENUM, OFF(elastic.precond), 0, 0, 0, "auto|current|reference", "multigrid preconditioner of a run's global solves: reference (undeformed-lattice stiffness K0) | current (Gauss-Newton Hessian at each step start, from the first cascade break on) | auto (reference until a step's cascade needs more than precond_switch_inner inner iterations per global solve, then current)"},
+    {"elastic", "precond_switch_inner", K_DBL, OFF(elastic.precond_switch_inner), 0, 0, NONNEG, NULL, "precond = auto: mean inner PCG iterations per cascade global solve above which the run switches to the current-Hessian multigrid"},
     {"elastic", "max_iter", K_INT, OFF(elastic.max_iter), 1, 1e9, 0, NULL, "iteration cap of one equilibrium solve"},
     {"fracture", "initial_broken", K_DBL, OFF(fracture.initial_broken), 0, 1, 0, NULL, "fraction of top-plane springs broken at t = 0, in [0,1]"},
     {"fracture", "mode", K_ENUM, OFF(fracture.mode), 0, 0, 0, "tension|magnitude", "breaking rule: tension (k(|r|-a) > F_c) | magnitude (|k(|r|-a)| > F_c)"},
@@ -104,6 +106,8 @@ void params_default(df_params *p)
     p->elastic.stop = STOP_FORCE;
     p->elastic.tol_energy = 1e-4;
     p->elastic.max_iter = 100000;
+    p->elastic.precond = PRECOND_AUTO;
+    p->elastic.precond_switch_inner = 7.0; /* 50^3: reference 5 at the onset (current no better, 15 % dearer), 22.5 at 97 h (current 12) */
     p->fracture.initial_broken = 0.01;
     p->fracture.mode = BREAK_TENSION;
     p->time.dt_h = 0.1;

@@ -14,6 +14,7 @@
 
 typedef enum { RELAX_FAST = 0, RELAX_EXACT = 1 } relax_mode;
 typedef enum { STOP_FORCE = 0, STOP_ENERGY = 1 } stop_rule;
+typedef enum { PRECOND_AUTO = 0, PRECOND_CURRENT = 1, PRECOND_REFERENCE = 2 } precond_mode;
 typedef enum { BREAK_TENSION = 0, BREAK_MAGNITUDE = 1 } break_mode;
 
 typedef struct lattice_params {
@@ -50,6 +51,8 @@ typedef struct elastic_params {
     stop_rule stop;   /* force (default) | energy (paper: relative energy change) */
     double tol_energy;/* relative energy change for stop = energy (paper: 1e-4) */
     int max_iter;     /* iteration cap of one equilibrium solve */
+    precond_mode precond; /* run's multigrid: auto (switch to current past precond_switch_inner) | current | reference (K0) */
+    double precond_switch_inner; /* auto: mean inner PCG iterations per cascade global solve that triggers the switch */
 } elastic_params;
 
 typedef struct fracture_params {

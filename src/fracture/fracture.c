@@ -505,6 +505,7 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
             f->st.relax_global++;
             if ((rc = frac_relax_global(f, tol, NULL, e)))
                 return rc;
+            f->st.inner_global += relax_last_inner_iterations(f->solver);
             energy_after(f, E_before);
         }
         *n_breaks = n;
@@ -557,6 +558,7 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
             f->st.relax_global++;
             if ((rc = frac_relax_global(f, fmax(tol, 0.5 * target), NULL, e)))
                 return rc;
+            f->st.inner_global += relax_last_inner_iterations(f->solver);
             continue;
         }
         if (!brk)

@@ -40,6 +40,7 @@ typedef struct frac_stats {
     long relax_global;      /* global solves inside cascades (exact path: one per break) */
     long window_grows;      /* windows enlarged because their boundary residual was too large */
     long iterations;        /* solver iterations summed over cascade solves */
+    long inner_global;      /* inner PCG iterations summed over the global solves in cascades */
     long verify_checks;     /* decisions checked against an exact solve (verify = 1) */
     long verify_mismatch;   /* ... of which the exact solve picked another spring or yes/no */
     double verify_max_amp;  /* max over checks of max|f_exact - f_fast| / max residual */

@@ -573,7 +573,9 @@ int ckpt_write(const struct sim *s, df_error *e)
             (rc = ckpt_add_counter(&d, "frac_relax_box", fb->relax_box + fs->relax_box, e)) ||
             (rc = ckpt_add_counter(&d, "frac_relax_global", fb->relax_global + fs->relax_global, e)) ||
             (rc = ckpt_add_counter(&d, "frac_window_grows", fb->window_grows + fs->window_grows, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_iterations", fb->iterations + fs->iterations, e)))
+            (rc = ckpt_add_counter(&d, "frac_iterations", fb->iterations + fs->iterations, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_inner_global", fb->inner_global + fs->inner_global, e)) ||
+            (rc = ckpt_add_counter(&d, "precond_switch_step", s->precond_switch_step, e)))
             goto out;
     }
     /* the step predictor's state (sim.h): the previous equilibrium only when it is used */
@@ -768,6 +770,10 @@ int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_
         s->frac_base.window_grows = (long)v;
     if (!ckpt_get_counter(&d, "frac_iterations", &v, NULL))
         s->frac_base.iterations = (long)v;
+    if (!ckpt_get_counter(&d, "frac_inner_global", &v, NULL))
+        s->frac_base.inner_global = (long)v;
+    /* absent from checkpoints older than the switch: not switched */
+    s->precond_switch_step = ckpt_get_counter(&d, "precond_switch_step", &v, NULL) ? -1 : (long)v;
     int64_t off = 0;
     ckpt_get_cursor(&d, "cracks.tsv", &off, NULL);
     s->off_cracks = (long)off;

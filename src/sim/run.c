@@ -47,6 +47,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     if (!s)
         return df_error_set(e, DF_EMEM, "run: out of memory");
     s->until_h = INFINITY;
+    s->precond_switch_step = -1;
     s->p = *p;
     strcpy(s->dir, dir);
     /* one writer per run directory: a second run/resume on it would truncate or
@@ -303,6 +304,19 @@ static void predict_positions(struct sim *s)
     }
 }
 
+/* elastic.precond: current switches at the first cascade break; auto when a step's
+ * cascade needed more than precond_switch_inner inner PCG iterations per global
+ * solve with the reference multigrid. The switch is for good (a checkpointed flag). */
+static void update_precond_mode(struct sim *s, long n_breaks, long n_global, long n_inner)
+{
+    const elastic_params *ep = &s->p.elastic;
+    if (s->precond_switch_step >= 0 || ep->precond == PRECOND_REFERENCE)
+        return;
+    if ((ep->precond == PRECOND_CURRENT && n_breaks > 0) ||
+        (n_global > 0 && (double)n_inner > ep->precond_switch_inner * (double)n_global))
+        s->precond_switch_step = s->step + 1; /* the step being completed */
+}
+
 int sim_step(struct sim *s, df_error *e)
 {
     const df_params *p = &s->p;
@@ -314,6 +328,12 @@ int sim_step(struct sim *s, df_error *e)
     double t1 = progress_now();
     s->wall_water += t1 - t0;
     lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
+    /* once cracks have opened, springs have turned away from their reference
+     * directions and K0 models the Hessian poorly: rebuild the multigrid on the
+     * Hessian at the step's start (positions of step k, rest lengths of step k+1,
+     * and the flag: all restored by a resume, so resumed runs stay bit-identical) */
+    if (s->precond_switch_step >= 0 && (rc = relax_refresh_preconditioner(s->solver, e)))
+        return rc;
     predict_positions(s);
     relax_stats rs;
     if ((rc = frac_relax_global(s->frac, p->elastic.tol_force, &rs, e)))
@@ -324,8 +344,11 @@ int sim_step(struct sim *s, df_error *e)
     s->wall_step_relax += t2 - t1;
     struct break_ctx c = {s, t, k};
     long nb = 0;
+    const frac_stats *fs = frac_get_stats(s->frac);
+    const long glob0 = fs->relax_global, inner0 = fs->inner_global;
     if ((rc = frac_cascade(s->frac, on_break, &c, &nb, e)))
         return rc;
+    update_precond_mode(s, nb, fs->relax_global - glob0, fs->inner_global - inner0);
     s->wall_cascade += progress_now() - t2;
     s->n_breaks += nb;
     s->predict_ok = nb == 0;
@@ -418,6 +441,7 @@ int sim_finish(struct sim *s, df_error *e)
     fsum.relax_global += s->frac_base.relax_global;
     fsum.window_grows += s->frac_base.window_grows;
     fsum.iterations += s->frac_base.iterations;
+    fsum.inner_global += s->frac_base.inner_global;
     const frac_stats *fs = &fsum;
     FILE *f = outdir_open(s->dir, "run_stats.tsv", "w", e);
     if (!f)
@@ -429,6 +453,7 @@ int sim_finish(struct sim *s, df_error *e)
     fprintf(f, "relax_step\t%ld\nrelax_box\t%ld\nrelax_global_cascade\t%ld\nwindow_grows\t%ld\n", s->n_relax_step,
             fs->relax_box, fs->relax_global, fs->window_grows);
     fprintf(f, "iterations_step\t%ld\niterations_total\t%ld\n", s->step_iterations, fs->iterations);
+    fprintf(f, "inner_global_cascade\t%ld\nprecond_switch_step\t%ld\n", fs->inner_global, s->precond_switch_step);
     fprintf(f, "wall_s\t%.3f\nwall_water_s\t%.3f\nwall_step_relax_s\t%.3f\nwall_cascade_s\t%.3f\nwall_output_s\t%.3f\n", wall,
             s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
     fprintf(f, "wall_box_s\t%.3f\nwall_global_s\t%.3f\nwall_scan_s\t%.3f\n", fs->wall_box, fs->wall_global, fs->wall_scan);

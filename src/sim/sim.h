@@ -62,6 +62,7 @@ struct sim {
     long n_relax_step;        /* [ckpt] step re-equilibrations (one per step) */
     long step_iterations;     /* [ckpt] solver iterations of the step solves */
     long max_cascade;         /* [ckpt] largest number of breaks in one step */
+    long precond_switch_step; /* [ckpt] step whose cascade switched the multigrid to the current Hessian; -1: not yet */
     double wall_water, wall_step_relax, wall_cascade, wall_output; /* [runtime] seconds */
 
     progress pg;              /* [runtime] */

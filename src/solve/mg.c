@@ -3,7 +3,12 @@
  * undeformed lattice, broken springs removed), Galerkin coarse operators
  * A_{l+1} = P^T A_l P (trilinear P, 27-point 3x3-block stencils, each row
  * gathered independently so incremental row rebuilds equal a full build bit
- * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid. */
+ * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid.
+ * Geometry mode (mg_rebuild_current): the fine level is instead the
+ * Gauss-Newton spring Hessian at the positions of the rebuild, stored per spring
+ * (6 floats), and level 1 is its Galerkin product accumulated in double. On a
+ * cracked lattice the spring directions drift away from n0 and K0 becomes a poor
+ * model of the Hessian (measured at 50^3, 97 h: 22 -> 11.5 inner PCG iterations). */
 #include "solve/mg.h"
 
 #include "lattice/bigmem.h"
@@ -16,6 +21,7 @@
 #define NB 27
 #define BS 9
 #define CENTRE 13
+#define GW 4 /* floats per slot of the geometry-mode fine level: c1, w (3) */
 
 typedef struct mg_level {
     int s[3];
@@ -58,6 +64,9 @@ struct mg_hier {
     int nu;
     double shift_rel, l1, omega;
     int project;
+    int geo;     /* 1: fine level = Gauss-Newton Hessian frozen at the last mg_rebuild_current */
+    float *G;    /* geometry mode: per slot (c1, w): block c1 I + w w^T, every valid slot */
+    double *A1g; /* geometry mode: level-1 Galerkin product of the intact G blocks */
 };
 
 /* Per-axis transfer tables of level l (fine) -> l+1: for fine index f its coarse
@@ -282,6 +291,10 @@ static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, flo
 /* Row I of level l >= 1 from level l-1 (gather; fixed order). */
 static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, double *Ac)
 {
+    if (l == 1 && h->geo) {
+        memcpy(Ac, h->A1g + I * NB * BS, sizeof(double) * NB * BS);
+        return;
+    }
     if (l == 1) {
         const float *m1 = h->M1 + I * NB * BS, *m2 = h->M2 + I * NB * BS;
         for (int q = 0; q < NB * BS; q++)
@@ -612,6 +625,8 @@ void mg_free(mg_hier *h)
         free(v->list);
         free(h->tab[l]);
     }
+    bigmem_free(h->G);
+    bigmem_free(h->A1g);
     bigmem_free(h->M1);
     bigmem_free(h->M2);
     free(h->C);
@@ -621,9 +636,214 @@ void mg_free(mg_hier *h)
     free(h);
 }
 
+/* ---- geometry mode ---------------------------------------------------------- */
+
+/* Gauss-Newton block of every valid slot at the current positions (broken ones
+ * too, so that restoring a spring restores its block): k[c1 (I - nn^T) + nn^T],
+ * c1 = max(0, 1 - a/l), the operator lattice_hess_vec applies. */
+static void geo_blocks(mg_hier *h, const struct lattice *L)
+{
+    const size_t n = L->n;
+    const int sx = L->sx, sy = L->sy, sz = L->sz;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < sz; Z++)
+        for (int d = 0; d < LAT_NDIR; d++) {
+            const int *o = LAT_DIR[d];
+            const double k = L->k[d], a = L->rest[d * sz + Z];
+            for (int Y = 0; Y < sy; Y++)
+                for (int X = 0; X < sx; X++) {
+                    size_t i = lattice_node(L, X, Y, Z), slot = (size_t)d * n + i;
+                    float *g = h->G + GW * slot;
+                    int qx = X + o[0], qy = Y + o[1], qz = Z + o[2];
+                    if (qx < 0 || qx >= sx || qy < 0 || qy >= sy || qz < 0 || qz >= sz) {
+                        memset(g, 0, GW * sizeof(float));
+                        continue;
+                    }
+                    const double *xi = L->x + 3 * i, *xj = L->x + 3 * (size_t)((long)i + L->off[d]);
+                    double r0 = xj[0] - xi[0], r1 = xj[1] - xi[1], r2 = xj[2] - xi[2];
+                    double l2 = r0 * r0 + r1 * r1 + r2 * r2, l = sqrt(l2);
+                    if (!(l > 0.0)) { /* coincident ends: direction undefined, keep the reference one */
+                        double n2 = (double)(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+                        r0 = o[0], r1 = o[1], r2 = o[2], l2 = n2, l = sqrt(n2);
+                    }
+                    double c1 = k * (1.0 - a / l);
+                    if (c1 < 0.0)
+                        c1 = 0.0;
+                    double c2 = sqrt((k - c1) / l2); /* k - c1 = k a/l >= 0 */
+                    g[0] = (float)c1;
+                    g[1] = (float)(c2 * r0);
+                    g[2] = (float)(c2 * r1);
+                    g[3] = (float)(c2 * r2);
+                }
+        }
+}
+
+static inline void geo_block(const mg_hier *h, size_t slot, double B[BS])
+{
+    const float *g = h->G + GW * slot;
+    const double c1 = g[0], w[3] = {g[1], g[2], g[3]};
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            B[3 * r + c] = (r == c ? c1 : 0.0) + w[r] * w[c];
+}
+
+/* A1g += sign * P^T (block of slot at node p) P, the level-1 terms of one spring */
+static void geo_scatter_at(mg_hier *h, int d, const int p[3], size_t slot, double sign)
+{
+    mg_level *F = &h->lv[0], *C = &h->lv[1];
+    int par = 0;
+    for (int c = 0; c < 3; c++)
+        if (F->cz[c])
+            par |= (p[c] & 1) << c;
+    double B[BS];
+    geo_block(h, slot, B);
+    size_t Jb = lvnode(C, base1(p[0], F->cz[0]), base1(p[1], F->cz[1]), base1(p[2], F->cz[2]));
+    const int nu = h->st_n[d][par];
+    for (int a = 0; a < nu; a++) {
+        double *Ma = h->A1g + (size_t)((long)Jb + h->st_joff[d][par][a]) * NB * BS;
+        for (int b = 0; b < nu; b++) {
+            double *Mo = Ma + h->st_oc[d][par][a][b] * BS;
+            double c = sign * h->st_c[d][par][a][b];
+            for (int e = 0; e < BS; e++)
+                Mo[e] += c * B[e];
+        }
+    }
+}
+
+/* Level-0 smoother block of node i: sum of the intact incident G blocks. */
+static void geo_dinv0(mg_hier *h, const struct lattice *L, size_t i)
+{
+    int p[3];
+    lvxyz(&h->lv[0], i, p);
+    double row[NB * BS];
+    double *D = row + CENTRE * BS;
+    memset(D, 0, sizeof(double) * BS);
+    const int s[3] = {L->sx, L->sy, L->sz};
+    for (int d = 0; d < LAT_NDIR; d++)
+        for (int sg = 1; sg >= -1; sg -= 2) {
+            const int *o = LAT_DIR[d];
+            int q[3] = {p[0] + sg * o[0], p[1] + sg * o[1], p[2] + sg * o[2]};
+            if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
+                continue;
+            size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
+            if (L->broken[slot])
+                continue;
+            double B[BS];
+            geo_block(h, slot, B);
+            for (int e = 0; e < BS; e++)
+                D[e] += B[e];
+        }
+    make_dinv(h, row, h->kscale, h->lv[0].Dinv + BS * i);
+}
+
+/* y = r - G u (r = NULL: y = G u), float. Each spring is read once: f = B (u_j - u_i)
+ * is added to y_i and taken from y_j. Springs from plane Z touch planes Z-1..Z+1,
+ * so planes of one colour (Z mod 3) run in parallel; the colour order fixes the
+ * order of the sums: the same result for any thread count. */
+static void geo_residual(const mg_hier *h, const struct lattice *L, const float *r, const float *u, float *y)
+{
+    const size_t n = L->n;
+    const int sz = L->sz;
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+        for (size_t q = 0; q < 3 * n; q++)
+            y[q] = r ? r[q] : 0.0f;
+        float fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
+        for (int col = 0; col < 3; col++) {
+#pragma omp for schedule(static)
+            for (int Z = col; Z < sz; Z += 3)
+                for (int d = 0; d < LAT_NDIR; d++) {
+                    int lo[3], hi[3];
+                    lat_dir_range(L, d, lo, hi);
+                    if (Z < lo[2] || Z > hi[2])
+                        continue;
+                    const long off = L->off[d];
+                    for (int Y = lo[1]; Y <= hi[1]; Y++) {
+                        const size_t i0 = lattice_node(L, lo[0], Y, Z);
+                        const float *g = h->G + GW * ((size_t)d * n + i0);
+                        const uint8_t *br = L->broken + (size_t)d * n + i0;
+                        const float *ui = u + 3 * i0, *uj = u + 3 * (size_t)((long)i0 + off);
+                        float *yi = y + 3 * i0, *yj = y + 3 * (size_t)((long)i0 + off);
+                        const int m = hi[0] - lo[0] + 1;
+                        /* two passes, as in the lattice kernels: a vectorisable spring loop
+                         * into row buffers, then the two scatter loops (for d = x, y_j of
+                         * spring t is y_i of spring t+1) */
+                        for (int t = 0; t < m; t++) {
+                            const float *gb = g + GW * t;
+                            float msk = (float)(1 - br[t]);
+                            float d0 = uj[3 * t] - ui[3 * t], d1 = uj[3 * t + 1] - ui[3 * t + 1],
+                                  d2 = uj[3 * t + 2] - ui[3 * t + 2];
+                            float c1 = msk * gb[0], wd = msk * (gb[1] * d0 + gb[2] * d1 + gb[3] * d2);
+                            fx[t] = c1 * d0 + wd * gb[1];
+                            fy[t] = c1 * d1 + wd * gb[2];
+                            fz[t] = c1 * d2 + wd * gb[3];
+                        }
+                        /* y = r - G u: node i gets -(B(u_i - u_j)) = +f, node j gets -f */
+                        for (int t = 0; t < m; t++) {
+                            yi[3 * t] += fx[t];
+                            yi[3 * t + 1] += fy[t];
+                            yi[3 * t + 2] += fz[t];
+                        }
+                        for (int t = 0; t < m; t++) {
+                            yj[3 * t] -= fx[t];
+                            yj[3 * t + 1] -= fy[t];
+                            yj[3 * t + 2] -= fz[t];
+                        }
+                    }
+                }
+        }
+    }
+    if (!r) { /* y = G u: flip the sign of the accumulated -G u */
+#pragma omp parallel for schedule(static)
+        for (size_t q = 0; q < 3 * n; q++)
+            y[q] = -y[q];
+    }
+}
+
+/* Geometry mode, levels 0 and 1 from scratch: G at the current positions, A1g as a
+ * plane-coloured scatter (fixed order per entry: deterministic for any thread count). */
+static void geo_build01(mg_hier *h, const struct lattice *L)
+{
+    mg_level *v0 = &h->lv[0];
+    geo_blocks(h, L);
+    memset(h->A1g, 0, sizeof(double) * h->lv[1].n * NB * BS);
+    for (int col = 0; col < 6; col++) {
+#pragma omp parallel for schedule(dynamic, 1)
+        for (int Z = col; Z < L->sz; Z += 6)
+            for (int d = 0; d < LAT_NDIR; d++) {
+                int lo[3], hi[3];
+                lat_dir_range(L, d, lo, hi);
+                if (Z < lo[2] || Z > hi[2])
+                    continue;
+                for (int Y = lo[1]; Y <= hi[1]; Y++)
+                    for (int X = lo[0]; X <= hi[0]; X++) {
+                        size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
+                        const int p[3] = {X, Y, Z};
+                        if (!L->broken[slot])
+                            geo_scatter_at(h, d, p, slot, 1.0);
+                    }
+            }
+    }
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < v0->n; i++)
+        geo_dinv0(h, L, i);
+}
+
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
+    if (h->geo) {
+        geo_build01(h, L);
+        for (int l = 1; l < h->nlev; l++) {
+            mg_level *v = &h->lv[l];
+#pragma omp parallel for schedule(dynamic, 64)
+            for (size_t I = 0; I < v->n; I++)
+                build_row(h, L, l, I);
+            h->rows_rebuilt += (long)v->n;
+        }
+        return factor_coarsest(h);
+    }
     if (h->built) { /* first build: calloc'ed already */
         memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
         memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
@@ -661,6 +881,33 @@ static int full_build(mg_hier *h, const struct lattice *L)
     }
     return factor_coarsest(h);
 }
+
+int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e)
+{
+    if (!h->geo) {
+        h->G = bigmem_alloc(sizeof(float) * GW * h->nslots);
+        h->A1g = bigmem_alloc(sizeof(double) * h->lv[1].n * NB * BS);
+        if (!h->G || !h->A1g) {
+            bigmem_free(h->G);
+            bigmem_free(h->A1g);
+            h->G = NULL;
+            h->A1g = NULL;
+            return df_error_set(e, DF_EMEM, "multigrid: out of memory (geometry mode)");
+        }
+        bigmem_free(h->M1); /* the exact K0 sums are not used again */
+        bigmem_free(h->M2);
+        h->M1 = h->M2 = NULL;
+        h->geo = 1;
+    }
+    if (full_build(h, L) != DF_OK)
+        return df_error_set(e, DF_ENUM, "multigrid: coarsest-grid factorisation failed");
+    memcpy(h->bflags, L->broken, h->nslots);
+    h->version = L->broken_version;
+    h->built = 1;
+    return DF_OK;
+}
+
+int mg_is_current(const mg_hier *h) { return h->geo; }
 
 static void mark(mg_level *v, size_t i)
 {
@@ -701,7 +948,12 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
                 continue;
             int d = (int)(s / L->n);
             size_t i = s % L->n, j = (size_t)((long)i + L->off[d]);
-            scatter_spring(h, L, s, L->broken[s] ? -1.0f : 1.0f);
+            if (h->geo) {
+                int p[3];
+                lvxyz(v0, i, p);
+                geo_scatter_at(h, d, p, s, L->broken[s] ? -1.0 : 1.0);
+            } else
+                scatter_spring(h, L, s, L->broken[s] ? -1.0f : 1.0f);
             mark(v0, i);
             mark(v0, j);
         }
@@ -713,8 +965,12 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
                 mark_supp(h, l, p);
             }
         }
-        for (size_t k = 0; k < v0->nlist; k++)
-            level0_dinv(h, L, v0->list[k]);
+        for (size_t k = 0; k < v0->nlist; k++) {
+            if (h->geo)
+                geo_dinv0(h, L, v0->list[k]);
+            else
+                level0_dinv(h, L, v0->list[k]);
+        }
         for (int l = 1; l < h->nlev; l++) {
             mg_level *v = &h->lv[l];
             for (size_t k = 0; k < v->nlist; k++) {
@@ -744,6 +1000,10 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
 {
     mg_level *v = &h->lv[l];
     if (l == 0) {
+        if (h->geo) {
+            geo_residual(h, L, NULL, x, y);
+            return;
+        }
         lat_k0_residual_f(L, NULL, x, y);
         return;
     }
@@ -821,6 +1081,10 @@ static void residual(mg_hier *h, const struct lattice *L, int l, const float *r,
 {
     mg_level *v = &h->lv[l];
     if (l == 0) {
+        if (h->geo) {
+            geo_residual(h, L, r, z, t);
+            return;
+        }
         lat_k0_residual_f(L, r, z, t);
         return;
     }
@@ -950,6 +1214,17 @@ void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z)
         z[i] = v->z[i];
 }
 
+void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double *y)
+{
+    mg_level *v = &h->lv[0];
+    const size_t n3 = 3 * v->n;
+    for (size_t i = 0; i < n3; i++)
+        v->r[i] = (float)u[i];
+    apply_A(h, L, 0, v->r, v->t);
+    for (size_t i = 0; i < n3; i++)
+        y[i] = v->t[i];
+}
+
 int mg_levels(const mg_hier *h) { return h->nlev; }
 long mg_rows_rebuilt(const mg_hier *h) { return h->rows_rebuilt; }
 
@@ -962,5 +1237,7 @@ size_t mg_bytes(const mg_hier *h)
         if (l > 0)
             b += v->n * (NB * BS * sizeof(float));
     }
+    if (h->geo) /* G and A1g instead of M1, M2 */
+        b += h->nslots * GW * sizeof(float) + h->lv[1].n * NB * BS * (sizeof(double) - 2 * sizeof(float));
     return b;
 }

@@ -18,9 +18,19 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e);
 void mg_free(mg_hier *h);
 /* Bring the hierarchy in line with the lattice's current broken set. */
 int mg_update(mg_hier *h, const struct lattice *L, df_error *e);
+/* Geometry mode: rebuild the whole hierarchy on the Gauss-Newton spring Hessian
+ * at the lattice's current positions and rest lengths (fine level stored per
+ * spring). mg_update then follows later breaks incrementally with the blocks of
+ * this rebuild, until the next call. Once switched, the hierarchy stays in
+ * geometry mode. The result is a function of (positions, rest lengths, broken
+ * set) at the call and the breaks since. */
+int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e);
+int mg_is_current(const mg_hier *h);
 /* z = M^-1 r (one V-cycle), full 3n vectors. */
 void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z);
-/* Diagnostics */
+/* Diagnostics. y = A_0 u, the fine-level operator (K0, or the frozen Hessian in
+ * geometry mode) in single precision. */
+void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double *y);
 int mg_levels(const mg_hier *h);
 size_t mg_bytes(const mg_hier *h);
 long mg_rows_rebuilt(const mg_hier *h);

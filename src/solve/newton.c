@@ -257,6 +257,12 @@ void newton_free(relax_solver *s)
     bigmem_free(s->ndx);
 }
 
+int relax_refresh_preconditioner(relax_solver *s, df_error *e)
+{
+    int rc = ensure(s, e);
+    return rc ? rc : mg_rebuild_current(s->mg, s->L, e);
+}
+
 long relax_last_inner_iterations(const relax_solver *s) { return s->last_inner; }
 
 void relax_last_profile(const relax_solver *s, double t[4])

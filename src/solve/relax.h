@@ -61,6 +61,11 @@ double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3])
  * relax_solve_box only the box entries are meaningful. */
 const double *relax_gradient(const relax_solver *s);
 
+/* FAST method: rebuild the multigrid preconditioner on the Gauss-Newton Hessian at
+ * the current positions (instead of the reference stiffness K0); later breaks are
+ * followed incrementally. For cracked lattices, whose springs have turned away
+ * from their reference directions (mg.h). */
+int relax_refresh_preconditioner(relax_solver *s, df_error *e);
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
 /* FAST method: wall seconds of the last global solve in [0] preconditioner update,

@@ -1,0 +1,176 @@
+/* test_mg.c — the multigrid preconditioner's geometry mode (mg_rebuild_current):
+ * its fine level is the Gauss-Newton Hessian at the rebuild positions, breaks and
+ * restores are followed incrementally as a fresh rebuild would be, the V-cycle is
+ * the same for any thread count, and the equilibrium does not depend on which
+ * preconditioner found it. */
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "fixture.h"
+#include "lattice/lattice.h"
+#include "solve/mg.h"
+#include "solve/relax.h"
+
+static void sigmoid_theta(lattice *L, double centre)
+{
+    int sx, sy, sz;
+    lattice_dims(L, &sx, &sy, &sz);
+    double th[1024];
+    for (int Z = 0; Z < sz; Z++)
+        th[Z] = 0.05 + 0.45 / (1 + exp(-(Z - centre) / 1.5));
+    lattice_set_theta(L, th, 0.5, 0.2);
+}
+
+/* deterministic pseudo-random vector in [-1, 1] */
+static void fill(double *v, size_t n, unsigned seed)
+{
+    unsigned long long x = 0x9E3779B97F4A7C15ull * (seed + 1);
+    for (size_t i = 0; i < n; i++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        v[i] = (double)(x >> 11) / 4503599627370496.0 - 1.0;
+    }
+}
+
+static double max_abs(const double *v, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        m = fmax(m, fabs(v[i]));
+    return m;
+}
+
+static double max_diff(const double *a, const double *b, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        m = fmax(m, fabs(a[i] - b[i]));
+    return m;
+}
+
+/* a deformed, cracked state: sigmoid theta relaxed with a slit of broken springs */
+static lattice *cracked_state(relax_solver **sp)
+{
+    lattice *L = fixture_lattice(9, 8, 10);
+    df_error e;
+    relax_solver *s;
+    CHECK(relax_create(L, &s, &e) == DF_OK, "%s", e.msg);
+    for (int Y = 0; Y <= 8; Y++)
+        for (int Z = 0; Z <= 3; Z++) /* a vertical slit between X = 4 and X = 5 */
+            for (int d = 0; d < LAT_NDIR; d++)
+                if (LAT_DIR[d][0] == 1) {
+                    size_t sid = lattice_spring_id(L, 4, Y, Z, d);
+                    if (lattice_slot_valid(L, sid))
+                        lattice_break(L, sid);
+                }
+    sigmoid_theta(L, 3.0);
+    relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000};
+    relax_stats st;
+    CHECK(relax_solve(s, &o, &st, &e) == DF_OK, "%s", e.msg);
+    *sp = s;
+    return L;
+}
+
+int main(void)
+{
+    df_error e;
+    relax_solver *s;
+    lattice *L = cracked_state(&s);
+    const size_t n3 = 3 * lattice_n_nodes(L);
+    double *u = malloc(n3 * sizeof(double)), *y = malloc(n3 * sizeof(double)), *h = malloc(n3 * sizeof(double));
+    double *z1 = malloc(n3 * sizeof(double)), *z2 = malloc(n3 * sizeof(double));
+    fill(u, n3, 1);
+
+    /* 1. fine level of the geometry mode = the Gauss-Newton Hessian at the rebuild
+     *    positions (single precision); the reference mode is K0, which differs here */
+    mg_hier *g;
+    CHECK(mg_create(L, &g, &e) == DF_OK, "%s", e.msg);
+    CHECK(mg_update(g, L, &e) == DF_OK, "%s", e.msg);
+    lattice_set_exact_hessian(L, 0); /* the Gauss-Newton form: compressed springs keep c1 = 0 (SPD) */
+    lattice_hess_vec(L, lattice_positions(L), u, h);
+    lattice_set_exact_hessian(L, 1);
+    mg_fine_apply(g, L, u, y);
+    double dk0 = max_diff(y, h, n3) / max_abs(h, n3);
+    CHECK(!mg_is_current(g), "reference mode after mg_create");
+    CHECK(mg_rebuild_current(g, L, &e) == DF_OK, "%s", e.msg);
+    CHECK(mg_is_current(g), "geometry mode after mg_rebuild_current");
+    mg_fine_apply(g, L, u, y);
+    double dgeo = max_diff(y, h, n3) / max_abs(h, n3);
+    printf("fine level vs Hessian at the deformed, cracked state: K0 %.3g, current %.3g (relative max)\n", dk0, dgeo);
+    CHECK(dgeo < 2e-6, "geometry-mode fine level = Hessian (%.3g)", dgeo);
+    CHECK(dk0 > 1e-3, "K0 differs from the deformed-state Hessian (%.3g): the test state is deformed", dk0);
+
+    /* 2. breaks and restores, followed incrementally, = a fresh rebuild at the same
+     *    positions (the blocks are those of the rebuild: positions unchanged here) */
+    const uint8_t *bf = lattice_broken_flags(L);
+    uint8_t *saved = malloc(lattice_n_slots(L));
+    memcpy(saved, bf, lattice_n_slots(L));
+    size_t brk[] = {lattice_spring_id(L, 2, 2, 0, 0), lattice_spring_id(L, 6, 3, 1, 3), lattice_spring_id(L, 1, 7, 5, 5),
+                    lattice_spring_id(L, 8, 0, 9, 7)};
+    for (size_t k = 0; k < sizeof brk / sizeof brk[0]; k++)
+        lattice_break(L, brk[k]);
+    CHECK(mg_update(g, L, &e) == DF_OK, "%s", e.msg);
+    mg_apply(g, L, u, z1);
+    mg_hier *f;
+    CHECK(mg_create(L, &f, &e) == DF_OK && mg_rebuild_current(f, L, &e) == DF_OK, "%s", e.msg);
+    mg_apply(f, L, u, z2);
+    double dinc = max_diff(z1, z2, n3) / max_abs(z2, n3);
+    printf("V-cycle after 4 breaks: incremental vs fresh rebuild %.3g (relative max)\n", dinc);
+    CHECK(dinc < 1e-5, "incremental = fresh after breaks (%.3g)", dinc);
+    mg_free(f);
+    /* restore: the hierarchy returns to its state before the breaks */
+    mg_apply(g, L, u, z2); /* after-break output, for the change check below */
+    lattice_set_broken_flags(L, saved, lattice_n_slots(L));
+    CHECK(mg_update(g, L, &e) == DF_OK, "%s", e.msg);
+    mg_apply(g, L, u, z1);
+    CHECK(mg_create(L, &f, &e) == DF_OK && mg_rebuild_current(f, L, &e) == DF_OK, "%s", e.msg);
+    double *z3 = malloc(n3 * sizeof(double));
+    mg_apply(f, L, u, z3);
+    double dres = max_diff(z1, z3, n3) / max_abs(z3, n3), dchg = max_diff(z1, z2, n3) / max_abs(z3, n3);
+    printf("after restoring them: vs fresh %.3g, vs the broken state %.3g\n", dres, dchg);
+    CHECK(dres < 1e-5, "incremental = fresh after restore (%.3g)", dres);
+    CHECK(dchg > 1e-3, "the breaks changed the preconditioner (%.3g)", dchg);
+    mg_free(f);
+
+    /* 3. the same V-cycle bit for bit with 1 and 2 threads */
+    omp_set_num_threads(1);
+    CHECK(mg_rebuild_current(g, L, &e) == DF_OK, "%s", e.msg);
+    mg_apply(g, L, u, z1);
+    omp_set_num_threads(2);
+    CHECK(mg_rebuild_current(g, L, &e) == DF_OK, "%s", e.msg);
+    mg_apply(g, L, u, z2);
+    CHECK(!memcmp(z1, z2, n3 * sizeof(double)), "geometry-mode V-cycle independent of the thread count");
+    mg_free(g);
+
+    /* 4. the equilibrium after a further change of theta does not depend on the
+     *    preconditioner: reference vs current from the same start, energy to 1e-10 */
+    double *x0 = malloc(n3 * sizeof(double)), E[2];
+    memcpy(x0, lattice_positions(L), n3 * sizeof(double));
+    long inner[2];
+    for (int m = 0; m < 2; m++) {
+        relax_solver *r;
+        CHECK(relax_create(L, &r, &e) == DF_OK, "%s", e.msg);
+        memcpy(lattice_positions(L), x0, n3 * sizeof(double));
+        sigmoid_theta(L, 3.0);
+        relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000};
+        relax_stats st;
+        CHECK(relax_solve(r, &o, &st, &e) == DF_OK, "%s", e.msg);
+        if (m == 1)
+            CHECK(relax_refresh_preconditioner(r, &e) == DF_OK, "%s", e.msg);
+        sigmoid_theta(L, 3.4);
+        CHECK(relax_solve(r, &o, &st, &e) == DF_OK, "%s", e.msg);
+        E[m] = st.energy;
+        inner[m] = relax_last_inner_iterations(r);
+        CHECK(st.max_residual <= 1e-10, "converged (%.3g)", st.max_residual);
+        relax_free(r);
+    }
+    printf("warm re-relaxation: E = %.15g (reference, %ld inner) vs %.15g (current, %ld inner)\n", E[0], inner[0], E[1],
+           inner[1]);
+    CHECK_CLOSE(E[0], E[1], 1e-10, 0);
+
+    free(u), free(y), free(h), free(z1), free(z2), free(z3), free(x0), free(saved);
+    relax_free(s);
+    lattice_free(L);
+    CHECK_DONE("test_mg");
+}
