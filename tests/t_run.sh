@@ -1,6 +1,7 @@
 #!/bin/sh
 # t_run.sh — `dryfrac run` from the command line (issue 4 interface): the output
 # files and their headers, cracks.tsv = initial breaks at t = 0 + one row per break,
+# the switch of elastic.precond = auto to the current-Hessian multigrid,
 # --sweep sub-directories + sweep.tsv, bad input (exit 2, nothing written),
 # SIGTERM between steps (exit 6), and `dryfrac figures` making every crack figure.
 set -u
@@ -36,6 +37,20 @@ sum=$(awk -F'\t' 'NR > 1 && $1 == 130 {s += $4} END {print s}' "$T/a/depth_stats
 grep -q '^t_h' "$T/a/params.ini" && die "params.ini looks like a TSV"
 $DRYFRAC run -c "$T/a/params.ini" -o "$T/a2" || die "rerun from params.ini exit $?"
 cmp -s "$T/a/cracks.tsv" "$T/a2/cracks.tsv" || die "params.ini does not reproduce cracks.tsv"
+
+# elastic.precond = auto: on this small lattice the K0 multigrid stays under the switch
+# threshold (no switch, -1); with the threshold at 0 the first cascade switches it, and
+# the breaks stay those of the K0 run (columns t_h .. dZ)
+sw=$(awk '$1 == "precond_switch_step" { print $2 }' "$T/a/run_stats.tsv")
+[ "$sw" = "-1" ] || die "default run: precond_switch_step '$sw', expected -1 (no switch on 8^3)"
+$DRYFRAC run $P -s elastic.precond_switch_inner=0 -o "$T/sw" || die "precond_switch_inner=0 run exit $?"
+sw=$(awk '$1 == "precond_switch_step" { print $2 }' "$T/sw/run_stats.tsv")
+first=$(awk -F'\t' 'NR > 1 && $1 > 0 { print $2; exit }' "$T/a/cracks.tsv")
+[ "$sw" = "$first" ] || die "precond_switch_inner=0: switched at step '$sw', first cascade at step $first"
+cut -f1-8 "$T/a/cracks.tsv" > "$T/c.a"; cut -f1-8 "$T/sw/cracks.tsv" > "$T/c.b"
+cmp -s "$T/c.a" "$T/c.b" || die "precond switch changed the breaks"
+$DRYFRAC run $P -s elastic.precond=reference -o "$T/ref" || die "precond=reference run exit $?"
+[ "$(awk '$1 == "precond_switch_step" { print $2 }' "$T/ref/run_stats.tsv")" = "-1" ] || die "precond=reference switched"
 
 # figures: every crack figure from a small run
 $DRYFRAC figures "$T/a" > /dev/null || die "figures exit $?"

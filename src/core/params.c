@@ -107,7 +107,10 @@ void params_default(df_params *p)
     p->elastic.tol_energy = 1e-4;
     p->elastic.max_iter = 100000;
     p->elastic.precond = PRECOND_AUTO;
-    p->elastic.precond_switch_inner = 7.0; /* 50^3: reference 5 at the onset (current no better, 15 % dearer), 22.5 at 97 h (current 12) */
+    /* 50^3 with K0: 5 at the onset and 9.5 at 11k broken springs, where the current
+     * Hessian does no better (and costs 15 % more per iteration); 22.5 at 32.6k, where
+     * it needs 12 (docs/fracture.md) */
+    p->elastic.precond_switch_inner = 12.0;
     p->fracture.initial_broken = 0.01;
     p->fracture.mode = BREAK_TENSION;
     p->time.dt_h = 0.1;
