@@ -1,7 +1,7 @@
 #!/bin/sh
 # t_valgrind.sh — no memory errors and no leaks under valgrind on a small coupled
-# run (6^3 lattice to 90 h, with breaks and a VTK snapshot), a resume of it, and
-# the polygon analysis. valgrind is installed by setup.sh.
+# run (6^3 lattice to 90 h, with breaks and a VTK snapshot), a resume of it, the
+# polygon analysis, and the same run with the current-Hessian multigrid. valgrind is installed by setup.sh.
 set -e
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -13,4 +13,7 @@ n=$(($(wc -l < "$T/run/cracks.tsv") - 1))
 [ "$n" -gt 1 ] || { echo "expected breaks in the valgrind run, got $n"; exit 1; }
 $VG "$DRYFRAC" resume "$T/run" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: resume failed"; exit 1; }
 $VG "$DRYFRAC" polygons "$T/run" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: polygons failed"; exit 1; }
-echo "valgrind clean: run ($n breaks), resume, polygons"
+# the current-Hessian multigrid (geometry mode: rebuilt every step after the first cascade)
+$VG "$DRYFRAC" run $A -s elastic.precond=current -o "$T/pc" > "$T/log" 2>&1 || { cat "$T/log"; echo "valgrind: precond=current run failed"; exit 1; }
+grep -q '^precond_switch_step	[0-9]' "$T/pc/run_stats.tsv" || { echo "precond=current run did not switch"; exit 1; }
+echo "valgrind clean: run ($n breaks), resume, polygons, run with precond = current"
