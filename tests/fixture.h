@@ -3,6 +3,7 @@
 #ifndef DF_TEST_FIXTURE_H
 #define DF_TEST_FIXTURE_H
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -28,6 +29,18 @@ static inline lattice *fixture_lattice(int nx, int ny, int nz)
     p.lattice.N_y = ny;
     p.lattice.N_z = nz;
     return fixture_lattice_p(&p);
+}
+
+/* theta_L(Z) = 0.05 + 0.45 / (1 + exp(-(Z - centre) / 1.5)): the issue-3 benchmark's
+ * drying front (theta_S = 0.5, kappa = 0.2) */
+static inline void fixture_sigmoid_theta(lattice *L, double centre)
+{
+    int sx, sy, sz;
+    lattice_dims(L, &sx, &sy, &sz);
+    double th[1024];
+    for (int Z = 0; Z < sz; Z++)
+        th[Z] = 0.05 + 0.45 / (1 + exp(-(Z - centre) / 1.5));
+    lattice_set_theta(L, th, 0.5, 0.2);
 }
 
 #endif

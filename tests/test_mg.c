@@ -13,16 +13,6 @@
 #include "solve/mg.h"
 #include "solve/relax.h"
 
-static void sigmoid_theta(lattice *L, double centre)
-{
-    int sx, sy, sz;
-    lattice_dims(L, &sx, &sy, &sz);
-    double th[1024];
-    for (int Z = 0; Z < sz; Z++)
-        th[Z] = 0.05 + 0.45 / (1 + exp(-(Z - centre) / 1.5));
-    lattice_set_theta(L, th, 0.5, 0.2);
-}
-
 /* deterministic pseudo-random vector in [-1, 1] */
 static void fill(double *v, size_t n, unsigned seed)
 {
@@ -64,7 +54,7 @@ static lattice *cracked_state(relax_solver **sp)
                     if (lattice_slot_valid(L, sid))
                         lattice_break(L, sid);
                 }
-    sigmoid_theta(L, 3.0);
+    fixture_sigmoid_theta(L, 3.0);
     relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000};
     relax_stats st;
     CHECK(relax_solve(s, &o, &st, &e) == DF_OK, "%s", e.msg);
@@ -152,13 +142,13 @@ int main(void)
         relax_solver *r;
         CHECK(relax_create(L, &r, &e) == DF_OK, "%s", e.msg);
         memcpy(lattice_positions(L), x0, n3 * sizeof(double));
-        sigmoid_theta(L, 3.0);
+        fixture_sigmoid_theta(L, 3.0);
         relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000};
         relax_stats st;
         CHECK(relax_solve(r, &o, &st, &e) == DF_OK, "%s", e.msg);
         if (m == 1)
             CHECK(relax_refresh_preconditioner(r, &e) == DF_OK, "%s", e.msg);
-        sigmoid_theta(L, 3.4);
+        fixture_sigmoid_theta(L, 3.4);
         CHECK(relax_solve(r, &o, &st, &e) == DF_OK, "%s", e.msg);
         E[m] = st.energy;
         inner[m] = relax_last_inner_iterations(r);

@@ -17,16 +17,6 @@ static relax_options opts(relax_method m, double tol)
     return o;
 }
 
-static void sigmoid_theta(lattice *L, double centre)
-{
-    int sx, sy, sz;
-    lattice_dims(L, &sx, &sy, &sz);
-    double th[1024];
-    for (int Z = 0; Z < sz; Z++)
-        th[Z] = 0.05 + 0.45 / (1 + exp(-(Z - centre) / 1.5));
-    lattice_set_theta(L, th, 0.5, 0.2);
-}
-
 int main(void)
 {
     df_error e;
@@ -64,7 +54,7 @@ int main(void)
             lattice *L = fixture_lattice(10, 10, 12);
             relax_solver *s;
             relax_create(L, &s, &e);
-            sigmoid_theta(L, 4.0);
+            fixture_sigmoid_theta(L, 4.0);
             relax_options o = opts(m ? RELAX_METHOD_CG : RELAX_METHOD_FAST, 1e-9);
             int rc = relax_solve(s, &o, &st, &e);
             CHECK(rc == DF_OK, "sigmoid: %s", e.msg);
@@ -83,7 +73,7 @@ int main(void)
         lattice *L = fixture_lattice(10, 10, 10);
         relax_solver *s;
         relax_create(L, &s, &e);
-        sigmoid_theta(L, 3.0);
+        fixture_sigmoid_theta(L, 3.0);
         relax_options o = opts(RELAX_METHOD_CG, 1e-8);
         size_t n3 = 3 * lattice_n_nodes(L);
         double *x0 = malloc(sizeof(double) * n3);

@@ -15,16 +15,6 @@
 #include "solve/relax.h"
 
 
-static void set_sigmoid(lattice *L, double c)
-{
-    int sx, sy, sz;
-    lattice_dims(L, &sx, &sy, &sz);
-    double th[1024];
-    for (int Z = 0; Z < sz; Z++)
-        th[Z] = 0.05 + 0.45 / (1 + exp(-(Z - c) / 1.5));
-    lattice_set_theta(L, th, 0.5, 0.2);
-}
-
 static int solve(lattice *L, relax_method m, double tol, relax_stats *st)
 {
     relax_solver *s;
@@ -101,7 +91,7 @@ int main(void)
         printf("linear theta: mean curvature %.5g, expected kappa dtheta/dz / a_top = %.5g\n", curv, expect);
         CHECK_CLOSE(curv, expect, 0.05, 0);
         /* control: a sigmoid profile is not compatible: large interior forces */
-        set_sigmoid(L, 4.0);
+        fixture_sigmoid_theta(L, 4.0);
         lattice_reset_positions(L);
         CHECK(solve(L, RELAX_METHOD_FAST, 1e-9, &st) == DF_OK, "sigmoid solve");
         double f_sig = interior_max_force(L, 3);
@@ -114,7 +104,7 @@ int main(void)
     {
         const int N = 8, NZ = 10;
         lattice *L = fixture_lattice(N, N, NZ);
-        set_sigmoid(L, 3.0);
+        fixture_sigmoid_theta(L, 3.0);
         CHECK(solve(L, RELAX_METHOD_FAST, 1e-11, &st) == DF_OK, "symmetry solve");
         const double *x = lattice_positions_const(L);
         double ds = 0, dm = 0;
@@ -148,7 +138,7 @@ int main(void)
     {
         const int N = 10, cut = 3;
         lattice *L = fixture_lattice(N, N, N);
-        set_sigmoid(L, 3.0);
+        fixture_sigmoid_theta(L, 3.0);
         /* cut every spring between X <= cut-1 and X >= cut */
         for (size_t sid = 0; sid < lattice_n_slots(L); sid++) {
             if (!lattice_slot_valid(L, sid))
@@ -166,8 +156,8 @@ int main(void)
         }
         /* the two pieces relaxed alone */
         lattice *A = fixture_lattice(cut - 1, N, N), *B = fixture_lattice(N - cut, N, N);
-        set_sigmoid(A, 3.0);
-        set_sigmoid(B, 3.0);
+        fixture_sigmoid_theta(A, 3.0);
+        fixture_sigmoid_theta(B, 3.0);
         relax_stats sa, sb;
         CHECK(solve(A, RELAX_METHOD_FAST, 1e-10, &sa) == DF_OK && solve(B, RELAX_METHOD_FAST, 1e-10, &sb) == DF_OK,
               "pieces");
@@ -202,7 +192,7 @@ int main(void)
     {
         const int N = 10;
         lattice *L = fixture_lattice(N, N, N);
-        set_sigmoid(L, 2.5);
+        fixture_sigmoid_theta(L, 2.5);
         uint64_t s = 99;
         for (int b = 0; b < 40; b++) {
             s = s * 6364136223846793005ULL + 1442695040888963407ULL;

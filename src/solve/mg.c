@@ -173,8 +173,11 @@ static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double ks
     Dinv[8] = (D[0] * D[4] - D[1] * D[3]) * id;
 }
 
+static inline void geo_block(const mg_hier *h, size_t slot, double B[BS]);
+
 /* Smoother block of fine node i: the diagonal block of K0, the sum of k n0 n0^T
- * over its intact incident springs (fixed order). */
+ * over its intact incident springs (fixed order); in geometry mode the sum of
+ * their frozen Hessian blocks. */
 static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
 {
     int p[3];
@@ -192,10 +195,16 @@ static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
             size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
             if (L->broken[slot])
                 continue;
+            double B[BS];
+            const double *Bd = h->Kd[d];
+            if (h->geo) {
+                geo_block(h, slot, B);
+                Bd = B;
+            }
             for (int e = 0; e < BS; e++)
-                D[e] += h->Kd[d][e];
+                D[e] += Bd[e];
         }
-    if (h->l1 != 0.0) { /* l1-Jacobi needs the whole row */
+    if (h->l1 != 0.0 && !h->geo) { /* l1-Jacobi needs the whole row (K0 only) */
         double B[NB][BS];
         fine_row(h, L, p, B);
         memcpy(row, B, sizeof row);
@@ -710,32 +719,6 @@ static void geo_scatter_at(mg_hier *h, int d, const int p[3], size_t slot, doubl
     }
 }
 
-/* Level-0 smoother block of node i: sum of the intact incident G blocks. */
-static void geo_dinv0(mg_hier *h, const struct lattice *L, size_t i)
-{
-    int p[3];
-    lvxyz(&h->lv[0], i, p);
-    double row[NB * BS];
-    double *D = row + CENTRE * BS;
-    memset(D, 0, sizeof(double) * BS);
-    const int s[3] = {L->sx, L->sy, L->sz};
-    for (int d = 0; d < LAT_NDIR; d++)
-        for (int sg = 1; sg >= -1; sg -= 2) {
-            const int *o = LAT_DIR[d];
-            int q[3] = {p[0] + sg * o[0], p[1] + sg * o[1], p[2] + sg * o[2]};
-            if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
-                continue;
-            size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
-            if (L->broken[slot])
-                continue;
-            double B[BS];
-            geo_block(h, slot, B);
-            for (int e = 0; e < BS; e++)
-                D[e] += B[e];
-        }
-    make_dinv(h, row, h->kscale, h->lv[0].Dinv + BS * i);
-}
-
 /* y = r - G u (r = NULL: y = G u), float. Each spring is read once: f = B (u_j - u_i)
  * is added to y_i and taken from y_j. Springs from plane Z touch planes Z-1..Z+1,
  * so planes of one colour (Z mod 3) run in parallel; the colour order fixes the
@@ -801,56 +784,21 @@ static void geo_residual(const mg_hier *h, const struct lattice *L, const float 
     }
 }
 
-/* Geometry mode, levels 0 and 1 from scratch: G at the current positions, A1g as a
- * plane-coloured scatter (fixed order per entry: deterministic for any thread count). */
-static void geo_build01(mg_hier *h, const struct lattice *L)
-{
-    mg_level *v0 = &h->lv[0];
-    geo_blocks(h, L);
-    memset(h->A1g, 0, sizeof(double) * h->lv[1].n * NB * BS);
-    for (int col = 0; col < 6; col++) {
-#pragma omp parallel for schedule(dynamic, 1)
-        for (int Z = col; Z < L->sz; Z += 6)
-            for (int d = 0; d < LAT_NDIR; d++) {
-                int lo[3], hi[3];
-                lat_dir_range(L, d, lo, hi);
-                if (Z < lo[2] || Z > hi[2])
-                    continue;
-                for (int Y = lo[1]; Y <= hi[1]; Y++)
-                    for (int X = lo[0]; X <= hi[0]; X++) {
-                        size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
-                        const int p[3] = {X, Y, Z};
-                        if (!L->broken[slot])
-                            geo_scatter_at(h, d, p, slot, 1.0);
-                    }
-            }
-    }
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < v0->n; i++)
-        geo_dinv0(h, L, i);
-}
-
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
-    if (h->geo) {
-        geo_build01(h, L);
-        for (int l = 1; l < h->nlev; l++) {
-            mg_level *v = &h->lv[l];
-#pragma omp parallel for schedule(dynamic, 64)
-            for (size_t I = 0; I < v->n; I++)
-                build_row(h, L, l, I);
-            h->rows_rebuilt += (long)v->n;
-        }
-        return factor_coarsest(h);
-    }
-    if (h->built) { /* first build: calloc'ed already */
+    if (h->geo) { /* G at the current positions; A1g accumulated below in double */
+        geo_blocks(h, L);
+        memset(h->A1g, 0, sizeof(double) * h->lv[1].n * NB * BS);
+    } else if (h->built) { /* first build: calloc'ed already */
         memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
         memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
     }
     /* springs starting in fine plane Z touch coarse planes (Z-1)/2 .. (Z+2)/2: planes
-     * six apart never share a row, so each colour runs in parallel; the sums are
-     * exact, hence identical in any order */
+     * six apart never share a row, so each colour runs in parallel; the K0 sums are
+     * exact, hence identical in any order; the geometry-mode sums (double) have a
+     * fixed order per entry (colour, plane, direction, row), the same for any
+     * thread count */
     for (int col = 0; col < 6; col++) {
 #pragma omp parallel for schedule(dynamic, 1)
         for (int Z = col; Z < L->sz; Z += 6)
@@ -863,7 +811,11 @@ static int full_build(mg_hier *h, const struct lattice *L)
                     for (int X = lo[0]; X <= hi[0]; X++) {
                         size_t slot = (size_t)d * L->n + lvnode(v0, X, Y, Z);
                         const int p[3] = {X, Y, Z};
-                        if (!L->broken[slot])
+                        if (L->broken[slot])
+                            continue;
+                        if (h->geo)
+                            geo_scatter_at(h, d, p, slot, 1.0);
+                        else
                             scatter_spring_at(h, d, p, 1.0f);
                     }
             }
@@ -965,12 +917,8 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
                 mark_supp(h, l, p);
             }
         }
-        for (size_t k = 0; k < v0->nlist; k++) {
-            if (h->geo)
-                geo_dinv0(h, L, v0->list[k]);
-            else
-                level0_dinv(h, L, v0->list[k]);
-        }
+        for (size_t k = 0; k < v0->nlist; k++)
+            level0_dinv(h, L, v0->list[k]);
         for (int l = 1; l < h->nlev; l++) {
             mg_level *v = &h->lv[l];
             for (size_t k = 0; k < v->nlist; k++) {
