@@ -16,7 +16,9 @@ typedef struct mg_hier mg_hier;
 
 int mg_create(const struct lattice *L, mg_hier **out, df_error *e);
 void mg_free(mg_hier *h);
-/* Bring the hierarchy in line with the lattice's current broken set. */
+/* Bring the hierarchy in line with the lattice's current broken set: the rows a
+ * change touches are rebuilt; a change of more than ~n/64 springs rebuilds all
+ * (in geometry mode: at the current positions, like mg_rebuild_current). */
 int mg_update(mg_hier *h, const struct lattice *L, df_error *e);
 /* Geometry mode: rebuild the whole hierarchy on the Gauss-Newton spring Hessian
  * at the lattice's current positions and rest lengths (fine level stored per
