@@ -3,7 +3,8 @@
 # files and their headers, cracks.tsv = initial breaks at t = 0 + one row per break,
 # the switch of elastic.precond = auto to the current-Hessian multigrid,
 # --sweep sub-directories + sweep.tsv, bad input (exit 2, nothing written),
-# SIGTERM between steps (exit 6), and `dryfrac figures` making every crack figure.
+# SIGTERM between steps (exit 6), and `dryfrac figures` making every crack figure
+# (and refusing a damaged cracks.tsv).
 set -u
 DRYFRAC=${DRYFRAC:-build/dryfrac}
 T=$(mktemp -d /tmp/dryfrac_t_run.XXXXXX)
@@ -57,6 +58,14 @@ $DRYFRAC figures "$T/a" > /dev/null || die "figures exit $?"
 for g in typical force crack_t crack_water crack_p crack_d; do
     [ -s "$T/a/figures/$g.png" ] || die "figure $g.png missing"
 done
+# a damaged cracks.tsv (a row of NUL bytes, as a crash of the file system can leave) is
+# refused with the file and line named, by figures and by polygons, not silently skipped
+cp -r "$T/a" "$T/dmg"; rm -rf "$T/dmg/figures"
+printf '\000\000\000\000\n' >> "$T/dmg/cracks.tsv"
+$DRYFRAC figures "$T/dmg" > /dev/null 2> "$T/err"; rc=$?
+[ $rc -eq 2 ] || die "figures on a damaged cracks.tsv: exit $rc (want 2)"
+grep -q "cracks.tsv:$(wc -l < "$T/dmg/cracks.tsv"): malformed row" "$T/err" || die "figures: message '$(cat "$T/err")'"
+$DRYFRAC polygons "$T/dmg" > /dev/null 2> "$T/err"; [ $? -eq 2 ] || die "polygons on a damaged cracks.tsv: not exit 2"
 
 # --sweep: one directory per value and sweep.tsv
 $DRYFRAC run $G -s time.t_end_h=2 --sweep fracture.mode=tension,magnitude -o "$T/s" 2> /dev/null || die "sweep exit $?"

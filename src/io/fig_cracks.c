@@ -58,12 +58,10 @@ static int figc_read(const char *dir, const char *name, int ncol, figc_table *t,
         return df_error_set(e, DF_EMEM, "figures: out of memory"), -1;
     }
     char line[4096];
-    int first = 1;
+    long lineno = 0;
     while (fgets(line, sizeof line, f)) {
-        if (first) {
-            first = 0;
-            continue;
-        }
+        if (++lineno == 1)
+            continue; /* header */
         if (t->nrow == cap) {
             cap *= 2;
             double *nv = realloc(t->v, cap * (size_t)ncol * sizeof(double));
@@ -83,8 +81,15 @@ static int figc_read(const char *dir, const char *name, int ncol, figc_table *t,
             t->v[t->nrow * (size_t)ncol + (size_t)c] = x;
             p = end;
         }
-        if (c == ncol)
-            t->nrow++;
+        if (c < ncol) { /* a damaged file would give silently wrong figures */
+            fclose(f);
+            free(t->v);
+            t->v = NULL;
+            return df_error_set(e, DF_EINPUT, "figures: %s:%ld: malformed row (fewer than %d numbers)", path, lineno,
+                                ncol),
+                   -1;
+        }
+        t->nrow++;
     }
     fclose(f);
     return 1;
