@@ -2,7 +2,7 @@
 # t_water_figures.sh — `dryfrac figures DIR` writes the seven water figures (PNG via
 # gnuplot pngcairo, with their .gp scripts) for a single run and for a sweep
 # directory; water_param.tsv holds the constitutive relations; a directory
-# without output is refused with exit 2.
+# without output is refused with exit 2, and so is a damaged water_profiles.tsv.
 D=${DRYFRAC:-build/dryfrac}
 W=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_tfig.XXXXXX") || exit 1
 trap 'rm -rf "$W"' EXIT
@@ -44,5 +44,10 @@ done
 mkdir empty
 "$D" figures empty >/dev/null 2>err.txt; rc=$?
 [ $rc -eq 2 ] && grep -q "holds no dryfrac output" err.txt || err "empty dir: exit $rc $(cat err.txt)"
+# a damaged water_profiles.tsv (a truncated row) is refused, file and line named
+cp -r one dmg && rm -rf dmg/figures && printf '100\t0.5\n' >> dmg/water_profiles.tsv
+"$D" figures dmg > /dev/null 2> err.txt; rc=$?
+[ $rc -eq 2 ] && grep -q "water_profiles.tsv:$(wc -l < dmg/water_profiles.tsv): malformed row" err.txt ||
+    err "damaged water_profiles.tsv: exit $rc $(cat err.txt)"
 [ $fail -eq 0 ] && echo "t_water_figures: ok"
 [ $fail -eq 0 ]

@@ -184,11 +184,16 @@ static int figw_split_profiles(const char *src, const char *figdir, figw_profile
     pr->n_times = 0;
     pr->times = NULL;
     fprintf(out, "# t_h z_cm theta_L psi_m h J_L J_V D_L k_L k_V; one block per time\n");
+    long lineno = 0;
     while (fgets(line, sizeof line, in)) {
         double v[10];
-        if (sscanf(line, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7],
-                   &v[8], &v[9]) != 10)
+        if (++lineno == 1)
             continue; /* header */
+        if (sscanf(line, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7],
+                   &v[8], &v[9]) != 10) { /* a damaged file would give silently wrong figures */
+            rc = df_error_set(e, DF_EINPUT, "figures: %s:%ld: malformed row (fewer than 10 numbers)", src, lineno);
+            break;
+        }
         if (!pr->n_times || v[0] != pr->times[pr->n_times - 1]) {
             if (pr->n_times == cap) {
                 cap = cap ? 2 * cap : 64;
