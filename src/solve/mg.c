@@ -6,7 +6,7 @@
  * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid.
  * Geometry mode (mg_rebuild_current): the fine level is instead the
  * Gauss-Newton spring Hessian at the positions of the rebuild, stored per spring
- * (6 floats), and level 1 is its Galerkin product accumulated in double. On a
+ * (4 floats: c1 and w of the block c1 I + w w^T), and level 1 is its Galerkin product accumulated in double. On a
  * cracked lattice the spring directions drift away from n0 and K0 becomes a poor
  * model of the Hessian (measured at 50^3, 97 h: 22 -> 11.5 inner PCG iterations). */
 #include "solve/mg.h"
@@ -851,12 +851,8 @@ int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e)
         h->M1 = h->M2 = NULL;
         h->geo = 1;
     }
-    if (full_build(h, L) != DF_OK)
-        return df_error_set(e, DF_ENUM, "multigrid: coarsest-grid factorisation failed");
-    memcpy(h->bflags, L->broken, h->nslots);
-    h->version = L->broken_version;
-    h->built = 1;
-    return DF_OK;
+    h->built = 0; /* mg_update: full build at the current positions */
+    return mg_update(h, L, e);
 }
 
 int mg_is_current(const mg_hier *h) { return h->geo; }
@@ -1185,7 +1181,7 @@ size_t mg_bytes(const mg_hier *h)
         if (l > 0)
             b += v->n * (NB * BS * sizeof(float));
     }
-    if (h->geo) /* G and A1g instead of M1, M2 */
-        b += h->nslots * GW * sizeof(float) + h->lv[1].n * NB * BS * (sizeof(double) - 2 * sizeof(float));
+    if (h->geo) /* + G; A1g (one double per entry) takes the place of M1 + M2 (two floats) */
+        b += h->nslots * GW * sizeof(float);
     return b;
 }
