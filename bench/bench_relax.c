@@ -91,6 +91,8 @@ int main(int argc, char **argv)
     }
     stop_rule stop = (argc > 5 && !strcmp(argv[5], "energy")) ? STOP_ENERGY : STOP_FORCE;
     relax_options o = {m, stop, tol, argc > 6 ? atof(argv[6]) : 1e-4, 1000000};
+    if (getenv("DF_HESS_ON_THE_FLY"))
+        relax_set_hessian_on_the_fly(s, 1);
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
     double pf[4];
@@ -107,6 +109,14 @@ int main(int argc, char **argv)
                st.max_residual / 0.003, fm);
     }
     set_theta(L, 8.1);
+    double t_refresh = now_s();
+    if (getenv("DF_WARM_CURRENT") && relax_refresh_preconditioner(s, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        return 1;
+    }
+    t_refresh = now_s() - t_refresh;
+    if (getenv("DF_WARM_CURRENT"))
+        printf("      current-Hessian multigrid rebuilt in %.3f s (not in the warm time below)\n", t_refresh);
     rc = relax_solve(s, &o, &st, &e);
     relax_last_profile(s, pf);
     printf("      profile: mg update %.3f s, V-cycles %.3f s, H v %.3f s, line-search grads %.3f s, inner %ld\n", pf[0],

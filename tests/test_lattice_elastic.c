@@ -104,6 +104,28 @@ int main(void)
     CHECK(err < 1e-6 * (1 + mx), "exact Hessian-vector vs FD of the gradient: err %.3g (max %.3g)", err, mx);
     printf("Hessian-vector vs FD: max err %.3g (max |Hv| %.3g)\n", err, mx);
 
+    /* frozen spring scalars (single precision) = the on-the-fly product, exact and
+     * Gauss-Newton forms; an all-zero coefficient array would give Hv = 0 and fail */
+    float *coef = malloc(sizeof(float) * lattice_hess_frozen_floats(L));
+    for (int gn = 0; gn < 2; gn++) {
+        lattice_set_exact_hessian(L, !gn);
+        lattice_hess_vec(L, x, v, Hv);
+        lattice_hess_freeze(L, x, coef);
+        lattice_hess_vec_frozen(L, x, coef, v, gp);
+        err = 0;
+        mx = 0;
+        for (size_t i = 0; i < n3; i++) {
+            err = fmax(err, fabs(gp[i] - Hv[i]));
+            mx = fmax(mx, fabs(Hv[i]));
+        }
+        CHECK(mx > 0.1 && err < 1e-6 * mx, "frozen Hessian-vector (%s) vs on the fly: err %.3g (max %.3g)",
+              gn ? "Gauss-Newton" : "exact", err, mx);
+        printf("frozen Hessian-vector (%s) vs on the fly: max err %.3g (max |Hv| %.3g)\n", gn ? "Gauss-Newton" : "exact",
+               err, mx);
+    }
+    lattice_set_exact_hessian(L, 1);
+    free(coef);
+
     /* reference stiffness: gather form = scatter kernel */
     int lo[3] = {0, 0, 0}, hi[3] = {5, 5, 5};
     lat_kernel(L, LAT_OP_K0, x, v, gp, lo, hi);

@@ -276,7 +276,7 @@ int lat_clip_box(const lattice *L, const int lo[3], const int hi[3], int clo[3],
 /* One row of springs of direction d: nodes base+X0 .. base+X0+m-1 (two-pass:
  * vectorisable spring loop into row buffers, then the two scatter loops). */
 static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
-                         const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
+                         float *coef, const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
 {
     const long off = L->off[d];
     const double kd = L->k[d];
@@ -298,6 +298,31 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
         }
         for (int t = 0; t < m; t++) /* fixed-order sum, kept out of the vector loop */
             e += ee[t];
+    } else if (op == LAT_OP_HESS_FREEZE) {
+        /* the two scalars of the HESS branch, per slot: c1 and c2 = (k - c1)/l^2 */
+        float *cf = coef + 2 * ((size_t)d * L->n + i0);
+        for (int t = 0; t < m; t++) {
+            double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
+            double l = sqrt(dx * dx + dy * dy + dz * dz);
+            double kk = kd * (double)(1 - br[t]);
+            double il = 1.0 / (l + (double)(l == 0.0));
+            double c1 = kk * (1.0 - a * il);
+            c1 += gn * (0.5 * (c1 + fabs(c1)) - c1);
+            cf[2 * t] = (float)c1;
+            cf[2 * t + 1] = (float)((kk - c1) * il * il);
+        }
+        return 0.0; /* no scatter */
+    } else if (op == LAT_OP_HESS_FROZEN) {
+        const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
+        const float *cf = coef + 2 * ((size_t)d * L->n + i0);
+        for (int t = 0; t < m; t++) {
+            double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
+            double ux = vj[3 * t] - vi[3 * t], uy = vj[3 * t + 1] - vi[3 * t + 1], uz = vj[3 * t + 2] - vi[3 * t + 2];
+            double c1 = cf[2 * t], c2 = cf[2 * t + 1] * (dx * ux + dy * uy + dz * uz);
+            fx[t] = c1 * ux + c2 * dx;
+            fy[t] = c1 * uy + c2 * dy;
+            fz[t] = c1 * uz + c2 * dz;
+        }
     } else if (op == LAT_OP_HESS) {
         const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
         for (int t = 0; t < m; t++) {
@@ -343,8 +368,8 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
     return e;
 }
 
-static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v, double *y,
-                           const int lo[3], const int hi[3])
+static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, float *coef, const double *v,
+                           double *y, const int lo[3], const int hi[3])
 {
     double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW], ee[LAT_MAXROW];
     double e = 0.0;
@@ -364,13 +389,13 @@ static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, 
             continue;
         double a = L->rest[d * L->sz + Z];
         for (int Y = r0[1]; Y <= r1[1]; Y++)
-            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, y, fx, fy, fz, ee);
+            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, coef, v, y, fx, fy, fz, ee);
     }
     return e;
 }
 
-double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
-                  const int hi[3])
+static double kernel_driver(const lattice *L, lat_op op, const double *x, float *coef, const double *v, double *y,
+                            const int lo[3], const int hi[3])
 {
     int glo[3], ghi[3];
     int s[3] = {L->sx, L->sy, L->sz};
@@ -383,21 +408,43 @@ double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v,
     const long work = (long)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (z1 - z0 + 1);
 #pragma omp parallel if (work > 4096)
     {
+        if (op != LAT_OP_HESS_FREEZE) {
 #pragma omp for schedule(static)
-        for (int Z = z0; Z <= z1; Z++)
-            for (int Y = glo[1]; Y <= ghi[1]; Y++)
-                memset(y + 3 * lattice_node(L, glo[0], Y, Z), 0, sizeof(double) * 3 * (ghi[0] - glo[0] + 1));
+            for (int Z = z0; Z <= z1; Z++)
+                for (int Y = glo[1]; Y <= ghi[1]; Y++)
+                    memset(y + 3 * lattice_node(L, glo[0], Y, Z), 0, sizeof(double) * 3 * (ghi[0] - glo[0] + 1));
+        }
         /* springs from plane Z touch planes Z-1..Z+1: planes of one colour (Z mod 3) never collide */
         for (int col = 0; col < 3; col++) {
 #pragma omp for schedule(static)
             for (int Z = z0 + col; Z <= z1; Z += 3)
-                ep[Z] = plane_kernel(L, op, Z, x, v, y, lo, hi);
+                ep[Z] = plane_kernel(L, op, Z, x, coef, v, y, lo, hi);
         }
     }
     double e = 0.0;
     for (int Z = z0; Z <= z1; Z++)
         e += ep[Z];
     return e;
+}
+
+double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
+                  const int hi[3])
+{
+    return kernel_driver(L, op, x, NULL, v, y, lo, hi);
+}
+
+size_t lattice_hess_frozen_floats(const lattice *L) { return 2 * (size_t)LAT_NDIR * L->n; }
+
+void lattice_hess_freeze(const lattice *L, const double *x, float *coef)
+{
+    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
+    kernel_driver(L, LAT_OP_HESS_FREEZE, x, coef, NULL, NULL, lo, hi);
+}
+
+void lattice_hess_vec_frozen(const lattice *L, const double *x, const float *coef, const double *v, double *y)
+{
+    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
+    kernel_driver(L, LAT_OP_HESS_FROZEN, x, (float *)coef, v, y, lo, hi);
 }
 
 double lattice_energy_grad(const lattice *L, const double *x, double *g)

@@ -38,7 +38,7 @@ static inline void lat_dir_range(const struct lattice *L, int d, int lo[3], int 
 }
 
 /* Kernel operations of the plane/direction driver. */
-typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2 } lat_op;
+typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2, LAT_OP_HESS_FREEZE = 3, LAT_OP_HESS_FROZEN = 4 } lat_op;
 
 /* Matrix-free driver over springs with at least one end in box [lo,hi]
  * (already clipped). GRAD: y = dE/dr at x (returns energy of those springs).

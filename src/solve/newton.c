@@ -1,7 +1,7 @@
 /* newton.c — RELAX_METHOD_FAST: inexact Newton minimisation of the elastic
  * energy (eqnEne) with an energy (Armijo) line search; each Newton step solves
- * H dx = -g (H: Gauss-Newton spring Hessian, lattice_hess_vec, matrix-free) by
- * conjugate gradients preconditioned with one multigrid V-cycle on the
+ * H dx = -g (H: Gauss-Newton spring Hessian, matrix-free, its spring scalars
+ * frozen per Newton step by lattice_hess_freeze) by conjugate gradients preconditioned with one multigrid V-cycle on the
  * reference stiffness (mg.c). Box solves use the plain CG of relax.c. */
 #include <math.h>
 #include <stdlib.h>
@@ -31,6 +31,8 @@ static int ensure(relax_solver *s, df_error *e)
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
         if (!*v[i] && !(*v[i] = bigmem_alloc(s->n3 * sizeof(double))))
             return df_error_set(e, DF_EMEM, "relax: out of memory (Newton vectors)");
+    if (!s->hcoef && !(s->hcoef = bigmem_alloc(lattice_hess_frozen_floats(s->L) * sizeof(float))))
+        return df_error_set(e, DF_EMEM, "relax: out of memory (frozen Hessian)");
     if (!s->mg)
         return mg_create(s->L, &s->mg, e);
     return DF_OK;
@@ -148,6 +150,15 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
          * step: 29.7 s vs 33.9 s, median of 3; same broken springs) */
         double inner_tol = fmax(NEWTON_FLOOR * opt->tol_force, eta_t * res);
         long inner0 = inner;
+        /* the Hessian is fixed during the inner solve: its spring scalars once per
+         * Newton step, then products without square roots (warm 50^3 solve: H v
+         * 0.059 -> 0.043 s, bench/RESULTS.md) */
+        const int frozen = !s->hess_on_the_fly;
+        if (frozen) {
+            t0 = nt_now();
+            lattice_hess_freeze(L, x, s->hcoef);
+            s->prof[2] += nt_now() - t0;
+        }
         region_axpby(R, -1.0, g, 0.0, r);
         memset(dx, 0, sizeof(double) * s->n3);
         t0 = nt_now();
@@ -157,7 +168,10 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
         double rz = region_dot(R, r, z);
         for (int k = 0; k < NEWTON_KMAX; k++) {
             t0 = nt_now();
-            lattice_hess_vec(L, x, q, Hq);
+            if (frozen)
+                lattice_hess_vec_frozen(L, x, s->hcoef, q, Hq);
+            else
+                lattice_hess_vec(L, x, q, Hq);
             s->prof[2] += nt_now() - t0;
             nge++;
             double qHq = region_dot(R, q, Hq);
@@ -180,7 +194,7 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             s->prof[1] += nt_now() - t0;
             double rz_new = region_dot(R, r, z);
             region_axpby(R, 1.0, z, rz_new / rz, q);
-            rz = rz_new;
+                rz = rz_new;
         }
         remove_rigid(L, x, dx);
         double gp = region_dot(R, g, dx);
@@ -255,6 +269,7 @@ void newton_free(relax_solver *s)
     bigmem_free(s->np);
     bigmem_free(s->nq);
     bigmem_free(s->ndx);
+    bigmem_free(s->hcoef);
 }
 
 int relax_refresh_preconditioner(relax_solver *s, df_error *e)
@@ -264,6 +279,8 @@ int relax_refresh_preconditioner(relax_solver *s, df_error *e)
 }
 
 long relax_last_inner_iterations(const relax_solver *s) { return s->last_inner; }
+
+void relax_set_hessian_on_the_fly(relax_solver *s, int on) { s->hess_on_the_fly = on != 0; }
 
 void relax_last_profile(const relax_solver *s, double t[4])
 {

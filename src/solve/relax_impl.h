@@ -13,6 +13,8 @@ struct relax_solver {
     size_t n3;
     double *g, *gt, *d, *x0;         /* CG work vectors (3n) */
     double *nr, *nz, *np, *nq, *ndx; /* Newton-Krylov work vectors (3n), lazily allocated */
+    float *hcoef;                    /* spring scalars of the Hessian frozen per Newton step (lattice_hess_freeze) */
+    int hess_on_the_fly;             /* 1: inner products by lattice_hess_vec instead (benchmarks) */
     struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
     long last_inner;                 /* inner CG iterations of the last solve */
     double prof[4];                  /* last FAST solve: seconds in mg_update, V-cycles, H v, line-search gradients */
