@@ -1,4 +1,6 @@
-/* test_mg.c — the multigrid preconditioner's geometry mode (mg_rebuild_current):
+/* test_mg.c — the reference multigrid's template build equals the spring-by-spring
+ * build bit for bit (sizes odd and even, thin axes, broken springs before and
+ * after the build); the multigrid preconditioner's geometry mode (mg_rebuild_current):
  * its fine level is the Gauss-Newton Hessian at the rebuild positions, breaks and
  * restores are followed incrementally as a fresh rebuild would be, the V-cycle is
  * the same for any thread count, and the equilibrium does not depend on which
@@ -60,6 +62,52 @@ static lattice *cracked_state(relax_solver **sp)
     CHECK(relax_solve(s, &o, &st, &e) == DF_OK, "%s", e.msg);
     *sp = s;
     return L;
+}
+
+/* 5. reference mode: the template build of the first hierarchy (one row per
+ *    position class, broken springs removed incrementally) against the
+ *    spring-by-spring build, V-cycle outputs compared bit for bit */
+static void template_vs_full(void)
+{
+    static const int dims[][3] = {{2, 2, 2}, {3, 3, 3}, {4, 5, 6}, {9, 8, 10}, {7, 12, 3}, {16, 16, 21}, {13, 14, 15}};
+    df_error e;
+    for (size_t k = 0; k < sizeof dims / sizeof dims[0]; k++) {
+        lattice *L = fixture_lattice(dims[k][0], dims[k][1], dims[k][2]);
+        const size_t n3 = 3 * lattice_n_nodes(L), ns = lattice_n_slots(L);
+        double *r = malloc(n3 * sizeof(double)), *za = malloc(n3 * sizeof(double)), *zb = malloc(n3 * sizeof(double));
+        fill(r, n3, 7 + (unsigned)k);
+        /* a few broken springs before the first build (like a run's initial 1 %) */
+        const size_t step0 = 9 * 128 + 13 * k; /* ~n/128 of them: the template path is taken */
+        for (size_t sid = 5 * k + 3; sid < ns; sid += step0)
+            if (lattice_slot_valid(L, sid))
+                lattice_break(L, sid);
+        int mismatch = 0;
+        for (int pass = 0; pass < 3; pass++) {
+            mg_hier *a, *b;
+            CHECK(mg_create(L, &a, &e) == DF_OK && mg_create(L, &b, &e) == DF_OK, "%s", e.msg);
+            mg_set_template(b, 0);
+            CHECK(mg_update(a, L, &e) == DF_OK && mg_update(b, L, &e) == DF_OK, "%s", e.msg);
+            mg_apply(a, L, r, za);
+            mg_apply(b, L, r, zb);
+            mismatch |= memcmp(za, zb, n3 * sizeof(double)) != 0;
+            CHECK(max_abs(za, n3) > 0, "non-zero V-cycle output (%dx%dx%d)", dims[k][0], dims[k][1], dims[k][2]);
+            /* breaks after the build, followed incrementally by both */
+            for (size_t sid = 11 * k + 1 + (size_t)pass; sid < ns; sid += ns / 8 + 1)
+                if (lattice_slot_valid(L, sid) && !lattice_is_broken(L, sid))
+                    lattice_break(L, sid);
+            CHECK(mg_update(a, L, &e) == DF_OK && mg_update(b, L, &e) == DF_OK, "%s", e.msg);
+            mg_apply(a, L, r, za);
+            mg_apply(b, L, r, zb);
+            mismatch |= memcmp(za, zb, n3 * sizeof(double)) != 0;
+            mg_free(a);
+            mg_free(b);
+        }
+        CHECK(!mismatch, "template build = spring-by-spring build (%dx%dx%d, %zu broken)", dims[k][0], dims[k][1],
+              dims[k][2], lattice_n_broken(L));
+        free(r), free(za), free(zb);
+        lattice_free(L);
+    }
+    printf("template build = spring-by-spring build on %zu lattice shapes, bit for bit\n", sizeof dims / sizeof dims[0]);
 }
 
 int main(void)
@@ -162,5 +210,6 @@ int main(void)
     free(u), free(y), free(h), free(z1), free(z2), free(z3), free(x0), free(saved);
     relax_free(s);
     lattice_free(L);
+    template_vs_full();
     CHECK_DONE("test_mg");
 }

@@ -64,6 +64,7 @@ struct mg_hier {
     int nu;
     double shift_rel, l1, omega;
     int project;
+    int no_template; /* 1: first builds by full_build (tests, benchmarks) */
     int geo;     /* 1: fine level = Gauss-Newton Hessian frozen at the last mg_rebuild_current */
     float *G;    /* geometry mode: per slot (c1, w): block c1 I + w w^T, every valid slot */
     double *A1g; /* geometry mode: level-1 Galerkin product of the intact G blocks */
@@ -834,6 +835,119 @@ static int full_build(mg_hier *h, const struct lattice *L)
     return factor_coarsest(h);
 }
 
+/* ---- template build of the intact lattice (reference mode) ------------------ */
+
+/* Position class of index P on an axis of n nodes: 0-2 the low boundary, 4-6 the
+ * high one, 3 the interior, where every level's row is translation invariant on
+ * an intact lattice (its gather reaches two nodes of the level below on each
+ * side, all interior; the fine springs around a level-1 row all exist). The
+ * classes are conservative: rows 1-2 from a boundary are interior-like already. */
+static inline int tclass(int P, int n) { return P <= 2 ? P : P >= n - 3 ? 6 - (n - 1 - P) : 3; }
+
+static inline int row_class(const mg_level *v, size_t I)
+{
+    int p[3];
+    lvxyz(v, I, p);
+    return tclass(p[0], v->s[0]) + 7 * (tclass(p[1], v->s[1]) + 7 * tclass(p[2], v->s[2]));
+}
+
+/* Level-1 row I of P^T K0 P on the intact lattice, gathered from the springs whose
+ * coarse nodes include I (the terms scatter_spring_at adds; exact, so equal). */
+static void gather_row1(mg_hier *h, const struct lattice *L, size_t I)
+{
+    mg_level *F = &h->lv[0], *C = &h->lv[1];
+    int P[3], lo[3], hi[3];
+    lvxyz(C, I, P);
+    for (int c = 0; c < 3; c++) {
+        lo[c] = F->cz[c] ? 2 * P[c] - 2 : P[c] - 1;
+        hi[c] = F->cz[c] ? 2 * P[c] + 2 : P[c] + 1;
+    }
+    float *m1 = h->M1 + I * NB * BS, *m2 = h->M2 + I * NB * BS;
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int dlo[3], dhi[3];
+        lat_dir_range(L, d, dlo, dhi);
+        float *M = d < 3 ? m1 : m2;
+        const int ne = h->kd_n[d];
+        for (int Z = lo[2] > dlo[2] ? lo[2] : dlo[2]; Z <= (hi[2] < dhi[2] ? hi[2] : dhi[2]); Z++)
+            for (int Y = lo[1] > dlo[1] ? lo[1] : dlo[1]; Y <= (hi[1] < dhi[1] ? hi[1] : dhi[1]); Y++)
+                for (int X = lo[0] > dlo[0] ? lo[0] : dlo[0]; X <= (hi[0] < dhi[0] ? hi[0] : dhi[0]); X++) {
+                    const int p[3] = {X, Y, Z};
+                    int par = 0;
+                    for (int c = 0; c < 3; c++)
+                        if (F->cz[c])
+                            par |= (p[c] & 1) << c;
+                    long Jb = (long)lvnode(C, base1(X, F->cz[0]), base1(Y, F->cz[1]), base1(Z, F->cz[2]));
+                    const int nu = h->st_n[d][par];
+                    for (int a = 0; a < nu; a++) {
+                        if (Jb + h->st_joff[d][par][a] != (long)I)
+                            continue;
+                        for (int b = 0; b < nu; b++) {
+                            float *Mo = M + h->st_oc[d][par][a][b] * BS;
+                            float cw = h->st_c[d][par][a][b];
+                            for (int k = 0; k < ne; k++)
+                                Mo[h->kd_e[d][k]] += cw * h->ud_v[d][k];
+                        }
+                    }
+                }
+    }
+}
+
+/* The whole reference hierarchy of the intact lattice: one row per position class
+ * and level computed, the others copied (343 classes instead of ~10^4-10^5 rows;
+ * 50^3: the full build's spring scatter alone is 0.09 s). Equal bit for bit to
+ * full_build on the intact lattice (tests/test_mg.c); mg_update then removes the
+ * broken springs incrementally. */
+static int template_build(mg_hier *h, const struct lattice *L)
+{
+    enum { NCLASS = 343 };
+    mg_level *v0 = &h->lv[0], *v1 = &h->lv[1];
+    size_t rep[NCLASS];
+    for (int c = 0; c < NCLASS; c++)
+        rep[c] = SIZE_MAX;
+    for (size_t I = 0; I < v1->n; I++) {
+        int c = row_class(v1, I);
+        if (rep[c] == SIZE_MAX) {
+            rep[c] = I;
+            memset(h->M1 + I * NB * BS, 0, sizeof(float) * NB * BS);
+            memset(h->M2 + I * NB * BS, 0, sizeof(float) * NB * BS);
+            gather_row1(h, L, I);
+        }
+    }
+#pragma omp parallel for schedule(static)
+    for (size_t I = 0; I < v1->n; I++) {
+        size_t r = rep[row_class(v1, I)];
+        if (r != I) {
+            memcpy(h->M1 + I * NB * BS, h->M1 + r * NB * BS, sizeof(float) * NB * BS);
+            memcpy(h->M2 + I * NB * BS, h->M2 + r * NB * BS, sizeof(float) * NB * BS);
+        }
+    }
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < v0->n; i++)
+        level0_dinv(h, L, i);
+    for (int l = 1; l < h->nlev; l++) {
+        mg_level *v = &h->lv[l];
+        for (int c = 0; c < NCLASS; c++)
+            rep[c] = SIZE_MAX;
+        for (size_t I = 0; I < v->n; I++) {
+            int c = row_class(v, I);
+            if (rep[c] == SIZE_MAX) {
+                rep[c] = I;
+                build_row(h, L, l, I);
+            }
+        }
+#pragma omp parallel for schedule(static)
+        for (size_t I = 0; I < v->n; I++) {
+            size_t r = rep[row_class(v, I)];
+            if (r != I) {
+                memcpy(v->A + I * NB * BS, v->A + r * NB * BS, sizeof(float) * NB * BS);
+                memcpy(v->Dinv + I * BS, v->Dinv + r * BS, sizeof(float) * BS);
+            }
+        }
+        h->rows_rebuilt += (long)v->n;
+    }
+    return factor_coarsest(h);
+}
+
 int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e)
 {
     if (!h->geo) {
@@ -856,6 +970,8 @@ int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e)
 }
 
 int mg_is_current(const mg_hier *h) { return h->geo; }
+
+void mg_set_template(mg_hier *h, int on) { h->no_template = !on; }
 
 static void mark(mg_level *v, size_t i)
 {
@@ -884,6 +1000,14 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
         return DF_OK;
     int rc = DF_OK;
     size_t nchanged = 0;
+    if (!h->built && !h->geo && !h->no_template && L->n_broken <= L->n / 64 + 16) {
+        /* first reference build with few broken springs: the intact hierarchy from
+         * templates, then the broken springs removed as later breaks would be */
+        if (template_build(h, L) != DF_OK)
+            return df_error_set(e, DF_ENUM, "multigrid: coarsest-grid factorisation failed");
+        memset(h->bflags, 0, h->nslots);
+        h->built = 1;
+    }
     if (h->built)
         for (size_t s = 0; s < h->nslots; s++)
             nchanged += h->bflags[s] != L->broken[s];

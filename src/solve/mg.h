@@ -28,6 +28,10 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e);
  * set) at the call and the breaks since. */
 int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e);
 int mg_is_current(const mg_hier *h);
+/* Reference mode: build the first hierarchy of a lattice with few broken springs
+ * from the intact lattice's translation-invariant rows (on = 1, the default; the
+ * same numbers as the spring-by-spring build, faster) or spring by spring (0). */
+void mg_set_template(mg_hier *h, int on);
 /* z = M^-1 r (one V-cycle), full 3n vectors. */
 void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z);
 /* Diagnostics. y = A_0 u, the fine-level operator (K0, or the frozen Hessian in
