@@ -4,6 +4,8 @@
 # (a) from the undeformed lattice, (b) warm after moving the centre 8 -> 8.1.
 # Runs LAMMPS (serial, and mpirun -np 2) and bench_relax (1 and 2 threads)
 # one after another on the same machine. usage: bench/lammps/compare.sh [N=50] [BUILD=build]
+# DRYFRAC_WAIT (default passive) is dryfrac's OMP_WAIT_POLICY; "active" spins at
+# barriers like MPI's busy polling (~8 % faster on a quiet machine, 2026-12-15).
 set -e
 N=${1:-50}; B=${2:-build}
 here=$(cd "$(dirname "$0")" && pwd); root=$(cd "$here/../.." && pwd)
@@ -21,7 +23,7 @@ for np in 1 2; do
     grep -E "^Loop time|Iterations, force|ENERGY" log$np.lammps | sed 's/^/  /'
     cd "$root"
     echo "dryfrac threads=$np:"
-    OMP_WAIT_POLICY=passive "$B/bench/bench_relax" "$N" fast 1e-6 "$np" | sed 's/^/  /'
+    OMP_WAIT_POLICY=${DRYFRAC_WAIT:-passive} "$B/bench/bench_relax" "$N" fast 1e-6 "$np" | sed 's/^/  /'
 done
 echo "dryfrac plain PR-CG, threads=2:"
 OMP_WAIT_POLICY=passive "$B/bench/bench_relax" "$N" cg 1e-6 2 | sed 's/^/  /'
