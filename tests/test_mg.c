@@ -83,8 +83,12 @@ static void template_vs_full(void)
                 lattice_break(L, sid);
         int mismatch = 0;
         for (int pass = 0; pass < 3; pass++) {
-            mg_hier *a, *b;
-            CHECK(mg_create(L, &a, &e) == DF_OK && mg_create(L, &b, &e) == DF_OK, "%s", e.msg);
+            mg_hier *a = NULL, *b = NULL;
+            if (mg_create(L, &a, &e) != DF_OK || mg_create(L, &b, &e) != DF_OK) {
+                CHECK(0, "mg_create: %s", e.msg);
+                mg_free(a);
+                break;
+            }
             mg_set_template(b, 0);
             CHECK(mg_update(a, L, &e) == DF_OK && mg_update(b, L, &e) == DF_OK, "%s", e.msg);
             mg_apply(a, L, r, za);
