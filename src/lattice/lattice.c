@@ -273,6 +273,20 @@ int lat_clip_box(const lattice *L, const int lo[3], const int hi[3], int clo[3],
 
 /* ---- the matrix-free kernel ------------------------------------------------ */
 
+/* The spring Hessian k[(1 - a/l)(I - nn^T) + nn^T] applied to u is c1 u + c2 (r.u) r with
+ * c1 = k(1 - a/l), c2 = (k - c1)/l^2 (r2 = l^2); Gauss-Newton (gn = 1): c1 = max(c1, 0),
+ * compressed springs lose the negative transverse term. l = 0 is guarded (finite scalars). */
+static inline __attribute__((always_inline)) void hess_scalars(double kk, double a, double r2, double gn,
+                                                               double *c1, double *c2)
+{
+    double l = sqrt(r2);
+    double il = 1.0 / (l + (double)(l == 0.0));
+    double c = kk * (1.0 - a * il);
+    c += gn * (0.5 * (c + fabs(c)) - c);
+    *c1 = c;
+    *c2 = (kk - c) * il * il;
+}
+
 /* One row of springs of direction d: nodes base+X0 .. base+X0+m-1 (two-pass:
  * vectorisable spring loop into row buffers, then the two scatter loops). */
 static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
@@ -303,13 +317,10 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
         float *cf = coef + 2 * ((size_t)d * L->n + i0);
         for (int t = 0; t < m; t++) {
             double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
-            double l = sqrt(dx * dx + dy * dy + dz * dz);
-            double kk = kd * (double)(1 - br[t]);
-            double il = 1.0 / (l + (double)(l == 0.0));
-            double c1 = kk * (1.0 - a * il);
-            c1 += gn * (0.5 * (c1 + fabs(c1)) - c1);
+            double c1, c2;
+            hess_scalars(kd * (double)(1 - br[t]), a, dx * dx + dy * dy + dz * dz, gn, &c1, &c2);
             cf[2 * t] = (float)c1;
-            cf[2 * t + 1] = (float)((kk - c1) * il * il);
+            cf[2 * t + 1] = (float)c2;
         }
         return 0.0; /* no scatter */
     } else if (op == LAT_OP_HESS_FROZEN) {
@@ -328,14 +339,9 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
         for (int t = 0; t < m; t++) {
             double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
             double ux = vj[3 * t] - vi[3 * t], uy = vj[3 * t + 1] - vi[3 * t + 1], uz = vj[3 * t + 2] - vi[3 * t + 2];
-            double l = sqrt(dx * dx + dy * dy + dz * dz);
-            double kk = kd * (double)(1 - br[t]);
-            double il = 1.0 / (l + (double)(l == 0.0));
-            /* k[(1 - a/l)(I - nn^T) + nn^T] u = c1 u + c2 (r.u) r, c1 = k(1 - a/l), c2 = (k - c1)/l^2;
-             * Gauss-Newton: c1 = max(c1, 0) (compressed springs lose the negative transverse term) */
-            double c1 = kk * (1.0 - a * il);
-            c1 += gn * (0.5 * (c1 + fabs(c1)) - c1);
-            double c2 = (kk - c1) * il * il * (dx * ux + dy * uy + dz * uz);
+            double c1, c2;
+            hess_scalars(kd * (double)(1 - br[t]), a, dx * dx + dy * dy + dz * dz, gn, &c1, &c2);
+            c2 *= dx * ux + dy * uy + dz * uz;
             fx[t] = c1 * ux + c2 * dx;
             fy[t] = c1 * uy + c2 * dy;
             fz[t] = c1 * uz + c2 * dz;
