@@ -110,7 +110,7 @@ void params_default(df_params *p)
     /* 50^3 with K0: 5 at the onset and 9.5 at 11k broken springs, where the current
      * Hessian does no better (and costs 15 % more per iteration); 22.5 at 32.6k, where
      * it needs 12 (docs/fracture.md) */
-    p->elastic.precond_switch_inner = 12.0;
+    p->elastic.precond_switch_inner = 8.0; /* crossover measured at 50^3: docs/fracture.md */
     p->fracture.initial_broken = 0.01;
     p->fracture.mode = BREAK_TENSION;
     p->time.dt_h = 0.1;
