@@ -1,7 +1,10 @@
 /* bench_relax.c — timing of the equilibrium solver on the issue-3 benchmark:
  * N^3 lattice, theta(Z) = 0.05 + 0.45/(1+exp(-(Z-c)/1.5)) (eq. eqna0), cold
  * solve with c = 8, then warm re-relaxation with c = 8.1. Also the kernel cost.
- * usage: bench_relax [N=50] [method fast|cg] [tol=1e-6] [threads] [stop force|energy] [tol_energy=1e-4] */
+ * usage: bench_relax [N=50] [method fast|cg] [tol=1e-6] [threads] [stop force|energy] [tol_energy=1e-4]
+ * env: DF_HESS_ON_THE_FLY=1 products with the Hessian recomputed (not frozen per Newton
+ * step); DF_WARM_CURRENT=1 the warm solve on the multigrid rebuilt on the current Hessian
+ * (rebuild time printed, not counted); DF_PROFILE=1 multigrid build/V-cycle timings. */
 #define _POSIX_C_SOURCE 200809L
 #include <omp.h>
 #include <stdio.h>

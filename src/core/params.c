@@ -107,10 +107,10 @@ void params_default(df_params *p)
     p->elastic.tol_energy = 1e-4;
     p->elastic.max_iter = 100000;
     p->elastic.precond = PRECOND_AUTO;
-    /* 50^3 with K0: 5 at the onset and 9.5 at 11k broken springs, where the current
-     * Hessian does no better (and costs 15 % more per iteration); 22.5 at 32.6k, where
-     * it needs 12 (docs/fracture.md) */
-    p->elastic.precond_switch_inner = 8.0; /* crossover measured at 50^3: docs/fracture.md */
+    /* 50^3, time per global solve of the current-Hessian multigrid against K0: 1.15x
+     * at 5 K0 iterations (76.2 h), 0.89x at 11 (79.2 h), 0.6x at 22.5 (97.3 h); the
+     * crossover is at ~8.5 (docs/fracture.md; 20^3 does better with 12) */
+    p->elastic.precond_switch_inner = 8.0;
     p->fracture.initial_broken = 0.01;
     p->fracture.mode = BREAK_TENSION;
     p->time.dt_h = 0.1;

@@ -6,9 +6,10 @@
  * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid.
  * Geometry mode (mg_rebuild_current): the fine level is instead the
  * Gauss-Newton spring Hessian at the positions of the rebuild, stored per spring
- * (4 floats: c1 and w of the block c1 I + w w^T), and level 1 is its Galerkin product accumulated in double. On a
- * cracked lattice the spring directions drift away from n0 and K0 becomes a poor
- * model of the Hessian (measured at 50^3, 97 h: 22 -> 11.5 inner PCG iterations). */
+ * (4 floats: c1 and w of the block c1 I + w w^T), and level 1 is its Galerkin
+ * product accumulated in double. On a cracked lattice the spring directions drift
+ * away from n0 and K0 becomes a poor model of the Hessian (measured at 50^3, 97 h:
+ * 22 -> 11.5 inner PCG iterations). */
 #include "solve/mg.h"
 
 #include "lattice/bigmem.h"
@@ -269,8 +270,10 @@ static void scatter_tables(mg_hier *h)
  * and k2 (n.n.n.) families: every term c_J c_K n0 n0^T is a dyadic rational
  * (trilinear weights are multiples of 1/8, n0 n0^T entries 1 or +-1/2), so the
  * single-precision sums are exact and independent of order. A break subtracts
- * its term exactly: the incremental result equals a fresh build bit for bit. */
-static void scatter_spring_at(mg_hier *h, int d, const int p[3], float sign)
+ * its term exactly: the incremental result equals a fresh build bit for bit.
+ * Adds the terms of the spring of direction d from fine node p; only_row >= 0: only
+ * those of level-1 row only_row (the template build's gather of one row). */
+static void scatter_spring_rows(mg_hier *h, int d, const int p[3], float sign, long only_row)
 {
     mg_level *F = &h->lv[0], *C = &h->lv[1];
     int par = 0;
@@ -281,7 +284,10 @@ static void scatter_spring_at(mg_hier *h, int d, const int p[3], float sign)
     float *M = d < 3 ? h->M1 : h->M2;
     const int nu = h->st_n[d][par], ne = h->kd_n[d];
     for (int a = 0; a < nu; a++) {
-        float *Ma = M + (size_t)((long)Jb + h->st_joff[d][par][a]) * NB * BS;
+        const long J = (long)Jb + h->st_joff[d][par][a];
+        if (only_row >= 0 && J != only_row)
+            continue;
+        float *Ma = M + (size_t)J * NB * BS;
         for (int b = 0; b < nu; b++) {
             float *Mo = Ma + h->st_oc[d][par][a][b] * BS;
             float c = sign * h->st_c[d][par][a][b];
@@ -295,7 +301,7 @@ static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, flo
 {
     int p[3];
     lvxyz(&h->lv[0], slot % L->n, p);
-    scatter_spring_at(h, (int)(slot / L->n), p, sign);
+    scatter_spring_rows(h, (int)(slot / L->n), p, sign, -1);
 }
 
 /* Row I of level l >= 1 from level l-1 (gather; fixed order). */
@@ -817,7 +823,7 @@ static int full_build(mg_hier *h, const struct lattice *L)
                         if (h->geo)
                             geo_scatter_at(h, d, p, slot, 1.0);
                         else
-                            scatter_spring_at(h, d, p, 1.0f);
+                            scatter_spring_rows(h, d, p, 1.0f, -1);
                     }
             }
     }
@@ -843,6 +849,7 @@ static int full_build(mg_hier *h, const struct lattice *L)
  * side, all interior; the fine springs around a level-1 row all exist). The
  * classes are conservative: rows 1-2 from a boundary are interior-like already. */
 static inline int tclass(int P, int n) { return P <= 2 ? P : P >= n - 3 ? 6 - (n - 1 - P) : 3; }
+#define TCLASSES 343 /* 7 per axis */
 
 static inline int row_class(const mg_level *v, size_t I)
 {
@@ -852,7 +859,7 @@ static inline int row_class(const mg_level *v, size_t I)
 }
 
 /* Level-1 row I of P^T K0 P on the intact lattice, gathered from the springs whose
- * coarse nodes include I (the terms scatter_spring_at adds; exact, so equal). */
+ * coarse nodes include I (the terms the spring-by-spring build adds; exact, so equal). */
 static void gather_row1(mg_hier *h, const struct lattice *L, size_t I)
 {
     mg_level *F = &h->lv[0], *C = &h->lv[1];
@@ -862,32 +869,14 @@ static void gather_row1(mg_hier *h, const struct lattice *L, size_t I)
         lo[c] = F->cz[c] ? 2 * P[c] - 2 : P[c] - 1;
         hi[c] = F->cz[c] ? 2 * P[c] + 2 : P[c] + 1;
     }
-    float *m1 = h->M1 + I * NB * BS, *m2 = h->M2 + I * NB * BS;
     for (int d = 0; d < LAT_NDIR; d++) {
         int dlo[3], dhi[3];
         lat_dir_range(L, d, dlo, dhi);
-        float *M = d < 3 ? m1 : m2;
-        const int ne = h->kd_n[d];
         for (int Z = lo[2] > dlo[2] ? lo[2] : dlo[2]; Z <= (hi[2] < dhi[2] ? hi[2] : dhi[2]); Z++)
             for (int Y = lo[1] > dlo[1] ? lo[1] : dlo[1]; Y <= (hi[1] < dhi[1] ? hi[1] : dhi[1]); Y++)
                 for (int X = lo[0] > dlo[0] ? lo[0] : dlo[0]; X <= (hi[0] < dhi[0] ? hi[0] : dhi[0]); X++) {
                     const int p[3] = {X, Y, Z};
-                    int par = 0;
-                    for (int c = 0; c < 3; c++)
-                        if (F->cz[c])
-                            par |= (p[c] & 1) << c;
-                    long Jb = (long)lvnode(C, base1(X, F->cz[0]), base1(Y, F->cz[1]), base1(Z, F->cz[2]));
-                    const int nu = h->st_n[d][par];
-                    for (int a = 0; a < nu; a++) {
-                        if (Jb + h->st_joff[d][par][a] != (long)I)
-                            continue;
-                        for (int b = 0; b < nu; b++) {
-                            float *Mo = M + h->st_oc[d][par][a][b] * BS;
-                            float cw = h->st_c[d][par][a][b];
-                            for (int k = 0; k < ne; k++)
-                                Mo[h->kd_e[d][k]] += cw * h->ud_v[d][k];
-                        }
-                    }
+                    scatter_spring_rows(h, d, p, 1.0f, (long)I);
                 }
     }
 }
@@ -897,22 +886,29 @@ static void gather_row1(mg_hier *h, const struct lattice *L, size_t I)
  * 50^3: the full build's spring scatter alone is 0.09 s). Equal bit for bit to
  * full_build on the intact lattice (tests/test_mg.c); mg_update then removes the
  * broken springs incrementally. */
+/* rep[c]: the first row of level v in position class c (SIZE_MAX: none) */
+static void class_reps(const mg_level *v, size_t rep[TCLASSES])
+{
+    for (int c = 0; c < TCLASSES; c++)
+        rep[c] = SIZE_MAX;
+    for (size_t I = 0; I < v->n; I++) {
+        int c = row_class(v, I);
+        if (rep[c] == SIZE_MAX)
+            rep[c] = I;
+    }
+}
+
 static int template_build(mg_hier *h, const struct lattice *L)
 {
-    enum { NCLASS = 343 };
     mg_level *v0 = &h->lv[0], *v1 = &h->lv[1];
-    size_t rep[NCLASS];
-    for (int c = 0; c < NCLASS; c++)
-        rep[c] = SIZE_MAX;
-    for (size_t I = 0; I < v1->n; I++) {
-        int c = row_class(v1, I);
-        if (rep[c] == SIZE_MAX) {
-            rep[c] = I;
-            memset(h->M1 + I * NB * BS, 0, sizeof(float) * NB * BS);
-            memset(h->M2 + I * NB * BS, 0, sizeof(float) * NB * BS);
-            gather_row1(h, L, I);
+    size_t rep[TCLASSES];
+    class_reps(v1, rep);
+    for (int c = 0; c < TCLASSES; c++)
+        if (rep[c] != SIZE_MAX) {
+            memset(h->M1 + rep[c] * NB * BS, 0, sizeof(float) * NB * BS);
+            memset(h->M2 + rep[c] * NB * BS, 0, sizeof(float) * NB * BS);
+            gather_row1(h, L, rep[c]);
         }
-    }
 #pragma omp parallel for schedule(static)
     for (size_t I = 0; I < v1->n; I++) {
         size_t r = rep[row_class(v1, I)];
@@ -926,15 +922,10 @@ static int template_build(mg_hier *h, const struct lattice *L)
         level0_dinv(h, L, i);
     for (int l = 1; l < h->nlev; l++) {
         mg_level *v = &h->lv[l];
-        for (int c = 0; c < NCLASS; c++)
-            rep[c] = SIZE_MAX;
-        for (size_t I = 0; I < v->n; I++) {
-            int c = row_class(v, I);
-            if (rep[c] == SIZE_MAX) {
-                rep[c] = I;
-                build_row(h, L, l, I);
-            }
-        }
+        class_reps(v, rep);
+        for (int c = 0; c < TCLASSES; c++)
+            if (rep[c] != SIZE_MAX)
+                build_row(h, L, l, rep[c]);
 #pragma omp parallel for schedule(static)
         for (size_t I = 0; I < v->n; I++) {
             size_t r = rep[row_class(v, I)];

@@ -1,8 +1,9 @@
 /* newton.c — RELAX_METHOD_FAST: inexact Newton minimisation of the elastic
  * energy (eqnEne) with an energy (Armijo) line search; each Newton step solves
  * H dx = -g (H: Gauss-Newton spring Hessian, matrix-free, its spring scalars
- * frozen per Newton step by lattice_hess_freeze) by conjugate gradients preconditioned with one multigrid V-cycle on the
- * reference stiffness (mg.c). Box solves use the plain CG of relax.c. */
+ * frozen per Newton step by lattice_hess_freeze) by conjugate gradients
+ * preconditioned with one multigrid V-cycle on the reference stiffness (mg.c).
+ * Box solves use the plain CG of relax.c. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -194,7 +195,7 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             s->prof[1] += nt_now() - t0;
             double rz_new = region_dot(R, r, z);
             region_axpby(R, 1.0, z, rz_new / rz, q);
-                rz = rz_new;
+            rz = rz_new;
         }
         remove_rigid(L, x, dx);
         double gp = region_dot(R, g, dx);
