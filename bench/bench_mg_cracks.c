@@ -35,8 +35,6 @@ int main(int argc, char **argv)
     bench_state_load(argv[1], &b);
     lattice *L = b.L;
     relax_solver *S = b.S;
-    if (getenv("DF_HESS_ON_THE_FLY"))
-        relax_set_hessian_on_the_fly(S, 1);
     df_error e;
     df_error_clear(&e);
     size_t nn = lattice_n_nodes(L), ns = lattice_n_slots(L);

@@ -2,8 +2,7 @@
  * N^3 lattice, theta(Z) = 0.05 + 0.45/(1+exp(-(Z-c)/1.5)) (eq. eqna0), cold
  * solve with c = 8, then warm re-relaxation with c = 8.1. Also the kernel cost.
  * usage: bench_relax [N=50] [method fast|cg] [tol=1e-6] [threads] [stop force|energy] [tol_energy=1e-4]
- * env: DF_HESS_ON_THE_FLY=1 products with the Hessian recomputed (not frozen per Newton
- * step); DF_WARM_CURRENT=1 the warm solve on the multigrid rebuilt on the current Hessian
+ * env: DF_WARM_CURRENT=1 the warm solve on the multigrid rebuilt on the current Hessian
  * (rebuild time printed, not counted); DF_PROFILE=1 multigrid build/V-cycle timings. */
 #define _POSIX_C_SOURCE 200809L
 #include <omp.h>
@@ -94,8 +93,6 @@ int main(int argc, char **argv)
     }
     stop_rule stop = (argc > 5 && !strcmp(argv[5], "energy")) ? STOP_ENERGY : STOP_FORCE;
     relax_options o = {m, stop, tol, argc > 6 ? atof(argv[6]) : 1e-4, 1000000};
-    if (getenv("DF_HESS_ON_THE_FLY"))
-        relax_set_hessian_on_the_fly(s, 1);
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
     double pf[4];

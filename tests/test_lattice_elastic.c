@@ -104,27 +104,65 @@ int main(void)
     CHECK(err < 1e-6 * (1 + mx), "exact Hessian-vector vs FD of the gradient: err %.3g (max %.3g)", err, mx);
     printf("Hessian-vector vs FD: max err %.3g (max |Hv| %.3g)\n", err, mx);
 
-    /* frozen spring scalars (single precision) = the on-the-fly product, exact and
-     * Gauss-Newton forms; an all-zero coefficient array would give Hv = 0 and fail */
-    float *coef = malloc(sizeof(float) * lattice_hess_frozen_floats(L));
+    /* Hessian blocks frozen in single precision, product on by-component vectors =
+     * the on-the-fly product, exact and Gauss-Newton forms, both y = H u and
+     * y = r - H u; an all-zero block array would give Hv = 0 and fail */
+    const size_t nn = lattice_n_nodes(L);
+    float *blk = malloc(sizeof(float) * lattice_hess_block_floats(L));
+    float *uf = malloc(sizeof(float) * n3), *rf = malloc(sizeof(float) * n3), *yf = malloc(sizeof(float) * n3),
+          *zf = malloc(sizeof(float) * n3);
+    for (size_t i = 0; i < nn; i++)
+        for (int c = 0; c < 3; c++) {
+            uf[c * nn + i] = (float)v[3 * i + c];
+            rf[c * nn + i] = (float)(0.25 * c - 0.3);
+        }
     for (int gn = 0; gn < 2; gn++) {
         lattice_set_exact_hessian(L, !gn);
         lattice_hess_vec(L, x, v, Hv);
-        lattice_hess_freeze(L, x, coef);
-        lattice_hess_vec_frozen(L, x, coef, v, gp);
+        lattice_hess_blocks(L, x, blk);
+        lattice_block_residual(L, blk, NULL, uf, yf);
+        lattice_block_residual(L, blk, rf, uf, zf);
+        double err2 = 0;
         err = 0;
         mx = 0;
-        for (size_t i = 0; i < n3; i++) {
-            err = fmax(err, fabs(gp[i] - Hv[i]));
-            mx = fmax(mx, fabs(Hv[i]));
-        }
-        CHECK(mx > 0.1 && err < 1e-6 * mx, "frozen Hessian-vector (%s) vs on the fly: err %.3g (max %.3g)",
-              gn ? "Gauss-Newton" : "exact", err, mx);
-        printf("frozen Hessian-vector (%s) vs on the fly: max err %.3g (max |Hv| %.3g)\n", gn ? "Gauss-Newton" : "exact",
-               err, mx);
+        for (size_t i = 0; i < nn; i++)
+            for (int c = 0; c < 3; c++) {
+                err = fmax(err, fabs(yf[c * nn + i] - Hv[3 * i + c]));
+                err2 = fmax(err2, fabs(zf[c * nn + i] - (rf[c * nn + i] - Hv[3 * i + c])));
+                mx = fmax(mx, fabs(Hv[3 * i + c]));
+            }
+        CHECK(mx > 0.1 && err < 1e-5 * mx && err2 < 1e-5 * mx,
+              "frozen Hessian blocks (%s) vs on the fly: err %.3g, residual form %.3g (max %.3g)",
+              gn ? "Gauss-Newton" : "exact", err, err2, mx);
+        printf("frozen Hessian blocks (%s) vs on the fly: max err %.3g, residual form %.3g (max |Hv| %.3g)\n",
+               gn ? "Gauss-Newton" : "exact", err, err2, mx);
     }
     lattice_set_exact_hessian(L, 1);
-    free(coef);
+    /* K0 residual on by-component vectors = the node-by-node float kernel, bit for bit */
+    float *ua = malloc(sizeof(float) * n3), *ra = malloc(sizeof(float) * n3), *ya = malloc(sizeof(float) * n3);
+    for (size_t i = 0; i < nn; i++)
+        for (int c = 0; c < 3; c++) {
+            ua[3 * i + c] = uf[c * nn + i];
+            ra[3 * i + c] = rf[c * nn + i];
+        }
+    lat_k0_residual_f(L, ra, ua, ya);
+    lat_k0_residual_soa(L, rf, uf, yf);
+    size_t diff = 0, nz = 0;
+    for (size_t i = 0; i < nn; i++)
+        for (int c = 0; c < 3; c++) {
+            diff += memcmp(&ya[3 * i + c], &yf[c * nn + i], sizeof(float)) != 0;
+            nz += yf[c * nn + i] != rf[c * nn + i];
+        }
+    CHECK(diff == 0 && nz > n3 / 2, "K0 residual by component vs node by node: %zu of %zu differ (%zu moved)", diff, n3,
+          nz);
+    free(blk);
+    free(uf);
+    free(rf);
+    free(yf);
+    free(zf);
+    free(ua);
+    free(ra);
+    free(ya);
 
     /* reference stiffness: gather form = scatter kernel */
     int lo[3] = {0, 0, 0}, hi[3] = {5, 5, 5};

@@ -290,7 +290,7 @@ static inline __attribute__((always_inline)) void hess_scalars(double kk, double
 /* One row of springs of direction d: nodes base+X0 .. base+X0+m-1 (two-pass:
  * vectorisable spring loop into row buffers, then the two scatter loops). */
 static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
-                         float *coef, const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
+                         const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
 {
     const long off = L->off[d];
     const double kd = L->k[d];
@@ -312,28 +312,6 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
         }
         for (int t = 0; t < m; t++) /* fixed-order sum, kept out of the vector loop */
             e += ee[t];
-    } else if (op == LAT_OP_HESS_FREEZE) {
-        /* the two scalars of the HESS branch, per slot: c1 and c2 = (k - c1)/l^2 */
-        float *cf = coef + 2 * ((size_t)d * L->n + i0);
-        for (int t = 0; t < m; t++) {
-            double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
-            double c1, c2;
-            hess_scalars(kd * (double)(1 - br[t]), a, dx * dx + dy * dy + dz * dz, gn, &c1, &c2);
-            cf[2 * t] = (float)c1;
-            cf[2 * t + 1] = (float)c2;
-        }
-        return 0.0; /* no scatter */
-    } else if (op == LAT_OP_HESS_FROZEN) {
-        const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
-        const float *cf = coef + 2 * ((size_t)d * L->n + i0);
-        for (int t = 0; t < m; t++) {
-            double dx = xj[3 * t] - xi[3 * t], dy = xj[3 * t + 1] - xi[3 * t + 1], dz = xj[3 * t + 2] - xi[3 * t + 2];
-            double ux = vj[3 * t] - vi[3 * t], uy = vj[3 * t + 1] - vi[3 * t + 1], uz = vj[3 * t + 2] - vi[3 * t + 2];
-            double c1 = cf[2 * t], c2 = cf[2 * t + 1] * (dx * ux + dy * uy + dz * uz);
-            fx[t] = c1 * ux + c2 * dx;
-            fy[t] = c1 * uy + c2 * dy;
-            fz[t] = c1 * uz + c2 * dz;
-        }
     } else if (op == LAT_OP_HESS) {
         const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
         for (int t = 0; t < m; t++) {
@@ -374,7 +352,7 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
     return e;
 }
 
-static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, float *coef, const double *v,
+static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v,
                            double *y, const int lo[3], const int hi[3])
 {
     double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW], ee[LAT_MAXROW];
@@ -395,12 +373,12 @@ static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, 
             continue;
         double a = L->rest[d * L->sz + Z];
         for (int Y = r0[1]; Y <= r1[1]; Y++)
-            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, coef, v, y, fx, fy, fz, ee);
+            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, y, fx, fy, fz, ee);
     }
     return e;
 }
 
-static double kernel_driver(const lattice *L, lat_op op, const double *x, float *coef, const double *v, double *y,
+static double kernel_driver(const lattice *L, lat_op op, const double *x, const double *v, double *y,
                             const int lo[3], const int hi[3])
 {
     int glo[3], ghi[3];
@@ -414,17 +392,15 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, float 
     const long work = (long)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (z1 - z0 + 1);
 #pragma omp parallel if (work > 4096)
     {
-        if (op != LAT_OP_HESS_FREEZE) {
 #pragma omp for schedule(static)
-            for (int Z = z0; Z <= z1; Z++)
-                for (int Y = glo[1]; Y <= ghi[1]; Y++)
-                    memset(y + 3 * lattice_node(L, glo[0], Y, Z), 0, sizeof(double) * 3 * (ghi[0] - glo[0] + 1));
-        }
+        for (int Z = z0; Z <= z1; Z++)
+            for (int Y = glo[1]; Y <= ghi[1]; Y++)
+                memset(y + 3 * lattice_node(L, glo[0], Y, Z), 0, sizeof(double) * 3 * (ghi[0] - glo[0] + 1));
         /* springs from plane Z touch planes Z-1..Z+1: planes of one colour (Z mod 3) never collide */
         for (int col = 0; col < 3; col++) {
 #pragma omp for schedule(static)
             for (int Z = z0 + col; Z <= z1; Z += 3)
-                ep[Z] = plane_kernel(L, op, Z, x, coef, v, y, lo, hi);
+                ep[Z] = plane_kernel(L, op, Z, x, v, y, lo, hi);
         }
     }
     double e = 0.0;
@@ -436,21 +412,113 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, float 
 double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
                   const int hi[3])
 {
-    return kernel_driver(L, op, x, NULL, v, y, lo, hi);
+    return kernel_driver(L, op, x, v, y, lo, hi);
 }
 
-size_t lattice_hess_frozen_floats(const lattice *L) { return 2 * (size_t)LAT_NDIR * L->n; }
+size_t lattice_hess_block_floats(const lattice *L) { return LAT_HB * (size_t)LAT_NDIR * L->n; }
 
-void lattice_hess_freeze(const lattice *L, const double *x, float *coef)
+/* The block of every valid slot (broken ones too: the products mask them, so a
+ * restored spring needs no new block); invalid slots are neither written nor read.
+ * Rows of valid slots are contiguous in X: the loop vectorises, square root included. */
+void lattice_hess_blocks(const lattice *L, const double *x, float *G)
 {
-    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
-    kernel_driver(L, LAT_OP_HESS_FREEZE, x, coef, NULL, NULL, lo, hi);
+    const size_t n = L->n;
+    const int sz = L->sz;
+    const double gn = L->exact_hessian ? 0.0 : 1.0;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < sz; Z++)
+        for (int d = 0; d < LAT_NDIR; d++) {
+            int lo[3], hi[3];
+            lat_dir_range(L, d, lo, hi);
+            if (Z < lo[2] || Z > hi[2])
+                continue;
+            const double kd = L->k[d], a = L->rest[d * sz + Z];
+            const long off = L->off[d];
+            const int m = hi[0] - lo[0] + 1;
+            for (int Y = lo[1]; Y <= hi[1]; Y++) {
+                const size_t i0 = lattice_node(L, lo[0], Y, Z);
+                float *restrict g = G + LAT_HB * ((size_t)d * n + i0);
+                const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
+                for (int t = 0; t < m; t++) {
+                    const double r0 = xj[3 * t] - xi[3 * t], r1 = xj[3 * t + 1] - xi[3 * t + 1],
+                                 r2 = xj[3 * t + 2] - xi[3 * t + 2];
+                    double c1, c2;
+                    hess_scalars(kd, a, r0 * r0 + r1 * r1 + r2 * r2, gn, &c1, &c2);
+                    const double w = sqrt(c2); /* c2 = k a / l^3 (or k / l^2 clamped) >= 0 */
+                    g[LAT_HB * t] = (float)c1;
+                    g[LAT_HB * t + 1] = (float)(w * r0);
+                    g[LAT_HB * t + 2] = (float)(w * r1);
+                    g[LAT_HB * t + 3] = (float)(w * r2);
+                }
+            }
+        }
 }
 
-void lattice_hess_vec_frozen(const lattice *L, const double *x, const float *coef, const double *v, double *y)
+/* y = r - G u (r = NULL: y = G u), float, vectors by component (y[c*n + i]). Each
+ * spring is read once: f = B (u_j - u_i) is added to y_i and taken from y_j.
+ * Springs from plane Z touch planes Z-1..Z+1, so planes of one colour (Z mod 3)
+ * run in parallel; the colour order fixes the order of the sums: the same result
+ * for any thread count. */
+void lattice_block_residual(const lattice *L, const float *G, const float *r, const float *u, float *y)
 {
-    int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
-    kernel_driver(L, LAT_OP_HESS_FROZEN, x, (float *)coef, v, y, lo, hi);
+    const size_t n = L->n;
+    const int sz = L->sz;
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+        for (size_t q = 0; q < 3 * n; q++)
+            y[q] = r ? r[q] : 0.0f;
+        float fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
+        for (int col = 0; col < 3; col++) {
+#pragma omp for schedule(static)
+            for (int Z = col; Z < sz; Z += 3)
+                for (int d = 0; d < LAT_NDIR; d++) {
+                    int lo[3], hi[3];
+                    lat_dir_range(L, d, lo, hi);
+                    if (Z < lo[2] || Z > hi[2])
+                        continue;
+                    const long off = L->off[d];
+                    for (int Y = lo[1]; Y <= hi[1]; Y++) {
+                        const size_t i0 = lattice_node(L, lo[0], Y, Z);
+                        const float *g = G + LAT_HB * ((size_t)d * n + i0);
+                        const uint8_t *br = L->broken + (size_t)d * n + i0;
+                        const size_t j0 = (size_t)((long)i0 + off);
+                        const float *ui0 = u + i0, *ui1 = u + n + i0, *ui2 = u + 2 * n + i0;
+                        const float *uj0 = u + j0, *uj1 = u + n + j0, *uj2 = u + 2 * n + j0;
+                        float *yi0 = y + i0, *yi1 = y + n + i0, *yi2 = y + 2 * n + i0;
+                        float *yj0 = y + j0, *yj1 = y + n + j0, *yj2 = y + 2 * n + j0;
+                        const int m = hi[0] - lo[0] + 1;
+                        /* two passes: a vectorisable spring loop into row buffers, then
+                         * the two scatter loops (for d = x, y_j of spring t is y_i of t+1) */
+                        for (int t = 0; t < m; t++) {
+                            const float *gb = g + LAT_HB * t;
+                            float msk = (float)(1 - br[t]);
+                            float d0 = uj0[t] - ui0[t], d1 = uj1[t] - ui1[t], d2 = uj2[t] - ui2[t];
+                            float c1 = msk * gb[0], wd = msk * (gb[1] * d0 + gb[2] * d1 + gb[3] * d2);
+                            fx[t] = c1 * d0 + wd * gb[1];
+                            fy[t] = c1 * d1 + wd * gb[2];
+                            fz[t] = c1 * d2 + wd * gb[3];
+                        }
+                        /* y = r - G u: node i gets -(B(u_i - u_j)) = +f, node j gets -f */
+                        for (int t = 0; t < m; t++) {
+                            yi0[t] += fx[t];
+                            yi1[t] += fy[t];
+                            yi2[t] += fz[t];
+                        }
+                        for (int t = 0; t < m; t++) {
+                            yj0[t] -= fx[t];
+                            yj1[t] -= fy[t];
+                            yj2[t] -= fz[t];
+                        }
+                    }
+                }
+        }
+    }
+    if (!r) { /* y = G u: flip the sign of the accumulated -G u */
+#pragma omp parallel for schedule(static)
+        for (size_t q = 0; q < 3 * n; q++)
+            y[q] = -y[q];
+    }
 }
 
 double lattice_energy_grad(const lattice *L, const double *x, double *g)
@@ -606,3 +674,112 @@ void lat_k0_apply(const lattice *L, const double *u, double *y) { lat_k0_residua
 #include "lattice_k0.inc"
 #undef K0T
 #undef K0SFX
+
+/* The interior X of one row (all 18 terms present; invalid ones carry KD = 0),
+ * for lat_k0_residual_soa: a separate function with restrict-qualified rows so
+ * that the compiler vectorises the X loop. */
+static void k0s_interior(int sx, float *restrict y0, float *restrict y1, float *restrict y2, const float *restrict u0,
+                         const float *restrict u1, const float *restrict u2, const long OFF[18],
+                         const uint8_t *const BB[18], const float KD[18])
+{
+#define K0S_NN(k, A)                                                                                                   \
+    do {                                                                                                               \
+        float f = KD[k] * (float)(1 - BB[k][X]) * (u##A[X + OFF[k]] - u##A[X]);                                       \
+        a##A -= f;                                                                                                     \
+    } while (0)
+#define K0S_NNN(k, A, B, SG)                                                                                           \
+    do {                                                                                                               \
+        float f = KD[k] * (float)(1 - BB[k][X]) * ((u##A[X + OFF[k]] - u##A[X]) + SG * (u##B[X + OFF[k]] - u##B[X])); \
+        a##A -= f;                                                                                                     \
+        a##B -= SG * f;                                                                                                \
+    } while (0)
+    for (int X = 1; X < sx - 1; X++) {
+        float a0 = y0[X], a1 = y1[X], a2 = y2[X];
+        K0S_NN(0, 0);
+        K0S_NN(1, 0);
+        K0S_NN(2, 1);
+        K0S_NN(3, 1);
+        K0S_NN(4, 2);
+        K0S_NN(5, 2);
+        K0S_NNN(6, 0, 1, 1.0f);
+        K0S_NNN(7, 0, 1, 1.0f);
+        K0S_NNN(8, 0, 1, -1.0f);
+        K0S_NNN(9, 0, 1, -1.0f);
+        K0S_NNN(10, 0, 2, 1.0f);
+        K0S_NNN(11, 0, 2, 1.0f);
+        K0S_NNN(12, 0, 2, -1.0f);
+        K0S_NNN(13, 0, 2, -1.0f);
+        K0S_NNN(14, 1, 2, 1.0f);
+        K0S_NNN(15, 1, 2, 1.0f);
+        K0S_NNN(16, 1, 2, -1.0f);
+        K0S_NNN(17, 1, 2, -1.0f);
+        y0[X] = a0;
+        y1[X] = a1;
+        y2[X] = a2;
+    }
+#undef K0S_NN
+#undef K0S_NNN
+}
+
+/* y = r - K0 u (r = NULL: y = K0 u) on single-precision vectors stored by
+ * component (y[c*n + i], "SoA"): the layout of the multigrid's fine level. The
+ * X loop then reads contiguous rows and vectorises; the terms are summed in the
+ * order of lat_k0_residual_f, so the two agree bit for bit. */
+void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float *y)
+{
+    const int sx = L->sx, sy = L->sy, sz = L->sz;
+    const size_t n = L->n;
+    const float sgn = r ? -1.0f : 1.0f;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < sz; Z++)
+        for (int Y = 0; Y < sy; Y++) {
+            const size_t base = lattice_node(L, 0, Y, Z);
+            float *restrict y0 = y + base, *restrict y1 = y + n + base, *restrict y2 = y + 2 * n + base;
+            const float *restrict u0 = u + base, *restrict u1 = u + n + base, *restrict u2 = u + 2 * n + base;
+            long OFF[18];
+            const uint8_t *BB[18];
+            float KD[18];
+            for (int d = 0; d < LAT_NDIR; d++) {
+                const int *o = LAT_DIR[d];
+                const long off = L->off[d];
+                const uint8_t *br = L->broken + (size_t)d * n + base;
+                const float kd = (float)(sgn * (d < 3 ? L->k[d] : 0.5 * L->k[d]));
+                for (int pass = 0; pass < 2; pass++) {
+                    int k = 2 * d + pass;
+                    int Yn = pass ? Y - o[1] : Y + o[1], Zn = pass ? Z - o[2] : Z + o[2];
+                    int ok = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
+                    OFF[k] = ok ? (pass ? -off : off) : 0;
+                    BB[k] = ok ? (pass ? br - off : br) : br;
+                    KD[k] = ok ? kd : 0.0f;
+                }
+            }
+            for (int X = 0; X < sx; X++) {
+                y0[X] = r ? r[base + X] : 0.0f;
+                y1[X] = r ? r[n + base + X] : 0.0f;
+                y2[X] = r ? r[2 * n + base + X] : 0.0f;
+            }
+            float *yc[3] = {y0, y1, y2};
+            const float *uc[3] = {u0, u1, u2};
+            /* spring (d, pass) -> the components it couples: (A) or (A, B) with sign SG */
+            static const int CA[LAT_NDIR] = {0, 1, 2, 0, 0, 0, 0, 1, 1}, CB[LAT_NDIR] = {-1, -1, -1, 1, 1, 2, 2, 2, 2};
+            static const float CS[LAT_NDIR] = {0, 0, 0, 1, -1, 1, -1, 1, -1};
+            for (int e = 0; e < 2; e++) { /* end columns, one element per term */
+                int X = e ? sx - 1 : 0;
+                for (int k = 0; k < 18; k++) {
+                    const int d = k / 2, pass = k % 2, A = CA[d], B = CB[d];
+                    const int *o = LAT_DIR[d];
+                    if (KD[k] == 0.0f || (pass == 0 && X + o[0] >= sx) || (pass == 1 && X - o[0] < 0))
+                        continue;
+                    const long of = OFF[k];
+                    float du = uc[A][X + of] - uc[A][X];
+                    if (B >= 0)
+                        du = du + CS[d] * (uc[B][X + of] - uc[B][X]);
+                    float f = KD[k] * (float)(1 - BB[k][X]) * du;
+                    yc[A][X] -= f;
+                    if (B >= 0)
+                        yc[B][X] -= CS[d] * f;
+                }
+            }
+            k0s_interior(sx, y0, y1, y2, u0, u1, u2, OFF, BB, KD);
+        }
+}

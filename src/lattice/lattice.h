@@ -101,15 +101,17 @@ double lattice_energy_grad_box(const lattice *lat, const double *x, double *g, c
  * (positive semi-definite). */
 void lattice_hess_vec(const lattice *lat, const double *x, const double *v, double *y);
 void lattice_set_exact_hessian(lattice *lat, int exact);
-/* The same product with the spring scalars frozen at positions x: lattice_hess_freeze
- * stores c1 = k(1 - a/l) (clamped as above) and c2 = (k - c1)/l^2 per slot in single
- * precision (coef: lattice_hess_frozen_floats(lat) floats, 8 bytes per slot), and
- * lattice_hess_vec_frozen applies c1 u + c2 (r.u) r with r from the same x: no square
- * root or division per spring, for the many products of one Newton step's inner CG
- * (a Krylov operator, not a gradient: single-precision scalars are enough). */
-size_t lattice_hess_frozen_floats(const lattice *lat);
-void lattice_hess_freeze(const lattice *lat, const double *x, float *coef);
-void lattice_hess_vec_frozen(const lattice *lat, const double *x, const float *coef, const double *v, double *y);
+/* The same operator frozen at positions x as one symmetric block per slot,
+ * B = c1 I + w w^T with c1 = k(1 - a/l) (clamped as above) and w = sqrt(k a/l^3) r
+ * (LAT_HB = 4 floats per slot, lattice_hess_block_floats(lat) in all), and its
+ * product on single-precision vectors stored by component (u[c*n + i]):
+ * y = r - H u, or y = H u for r = NULL (broken springs masked). For the many
+ * products of one Newton step's inner CG: a Krylov operator, not a gradient, so
+ * single precision is enough, and no square root or division per product. */
+#define LAT_HB 4
+size_t lattice_hess_block_floats(const lattice *lat);
+void lattice_hess_blocks(const lattice *lat, const double *x, float *G);
+void lattice_block_residual(const lattice *lat, const float *G, const float *r, const float *u, float *y);
 /* max |F_alpha| over the nodes of a box (allocates a scratch gradient). */
 double lattice_max_residual_box(const lattice *lat, const int lo[3], const int hi[3]);
 /* Signed force of every slot (9*n_nodes values; 0 for invalid or broken). */

@@ -38,7 +38,7 @@ static inline void lat_dir_range(const struct lattice *L, int d, int lo[3], int 
 }
 
 /* Kernel operations of the plane/direction driver. */
-typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2, LAT_OP_HESS_FREEZE = 3, LAT_OP_HESS_FROZEN = 4 } lat_op;
+typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2 } lat_op;
 
 /* Matrix-free driver over springs with at least one end in box [lo,hi]
  * (already clipped). GRAD: y = dE/dr at x (returns energy of those springs).
@@ -55,6 +55,8 @@ void lat_k0_apply(const struct lattice *L, const double *u, double *y);
 /* y = r - K0 u in one pass (r = NULL: y = K0 u); y must not alias r or u. */
 void lat_k0_residual(const struct lattice *L, const double *r, const double *u, double *y);
 void lat_k0_residual_f(const struct lattice *L, const float *r, const float *u, float *y);
+/* The same on vectors stored by component (y[c*n + i]), the multigrid's fine level. */
+void lat_k0_residual_soa(const struct lattice *L, const float *r, const float *u, float *y);
 
 /* Clip a box to the lattice; returns 0 if empty. */
 int lat_clip_box(const struct lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3]);

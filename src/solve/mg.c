@@ -4,6 +4,9 @@
  * A_{l+1} = P^T A_l P (trilinear P, 27-point 3x3-block stencils, each row
  * gathered independently so incremental row rebuilds equal a full build bit
  * for bit), block l1-Jacobi smoothing, dense Cholesky on the coarsest grid.
+ * Fine-level vectors are single precision by component (v[c*n + i]: contiguous
+ * rows, so the K0 and block kernels vectorise), coarse levels node by node; a
+ * coarse row equal to its position class's template row reads that shared row.
  * Geometry mode (mg_rebuild_current): the fine level is instead the
  * Gauss-Newton spring Hessian at the positions of the rebuild, stored per spring
  * (4 floats: c1 and w of the block c1 I + w w^T), and level 1 is its Galerkin
@@ -22,13 +25,17 @@
 #define NB 27
 #define BS 9
 #define CENTRE 13
-#define GW 4 /* floats per slot of the geometry-mode fine level: c1, w (3) */
+#define GW LAT_HB /* floats per slot of the geometry-mode fine level: c1, w (3), lattice.h's blocks */
+#define TCLASSES 343 /* position classes of a level's rows: 7 per axis (tclass) */
 
 typedef struct mg_level {
     int s[3];
     size_t n;
     int cz[3];    /* axis coarsened between this level and the next */
     float *A;     /* levels >= 1: NB blocks of BS per node (single precision: preconditioner only) */
+    const float **row; /* levels >= 1: where row I's stencil is read: A + I*NB*BS, or a
+                        * shared template row of T while the row equals its class's */
+    float *T;     /* levels >= 1: one row per position class (template build) */
     float *Dinv;  /* BS per node */
     float *r, *z, *t; /* V-cycle vectors (single precision: a preconditioner) */
     uint8_t *mark;
@@ -346,7 +353,7 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
                 if (l == 1)
                     mask = fine_row(h, L, fp, Bloc);
                 else {
-                    const float *Bf = F->A + lvnode(F, fx, fy, fz) * NB * BS;
+                    const float *Bf = F->row[lvnode(F, fx, fy, fz)];
                     for (int q = 0; q < NB * BS; q++)
                         (&Bloc[0][0])[q] = Bf[q];
                 }
@@ -384,6 +391,7 @@ static void build_row(mg_hier *h, const struct lattice *L, int l, size_t I)
         Af[q] = (float)Ad[q];
         Ad[q] = Af[q];
     }
+    h->lv[l].row[I] = Af;
     make_dinv(h, Ad, h->kscale, h->lv[l].Dinv + BS * I);
 }
 
@@ -398,7 +406,7 @@ static int factor_coarsest(mg_hier *h)
         for (size_t I = 0; I < v->n; I++) {
             double row[NB * BS];
             for (int q = 0; q < NB * BS; q++)
-                row[q] = v->A[I * NB * BS + q];
+                row[q] = v->row[I][q];
             int P[3];
             lvxyz(v, I, P);
             for (int o = 0; o < NB; o++) {
@@ -553,8 +561,12 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
         v->Dinv = bigmem_alloc(sizeof(float) * BS * v->n);
         v->mark = calloc(v->n, 1);
         v->list = malloc(sizeof(size_t) * v->n);
-        if (l > 0)
+        if (l > 0) {
             v->A = bigmem_alloc(v->n * NB * BS * sizeof(float));
+            v->T = malloc(TCLASSES * NB * BS * sizeof(float));
+            v->row = malloc(v->n * sizeof *v->row);
+            fail |= !v->T || !v->row;
+        }
         v->r = bigmem_alloc(sizeof(float) * 3 * v->n);
         v->z = bigmem_alloc(sizeof(float) * 3 * v->n);
         v->t = bigmem_alloc(sizeof(float) * 3 * v->n);
@@ -633,6 +645,8 @@ void mg_free(mg_hier *h)
     for (int l = 0; l < h->nlev; l++) {
         mg_level *v = &h->lv[l];
         bigmem_free(v->A);
+        free(v->T);
+        free(v->row);
         bigmem_free(v->Dinv);
         bigmem_free(v->r);
         bigmem_free(v->z);
@@ -726,69 +740,10 @@ static void geo_scatter_at(mg_hier *h, int d, const int p[3], size_t slot, doubl
     }
 }
 
-/* y = r - G u (r = NULL: y = G u), float. Each spring is read once: f = B (u_j - u_i)
- * is added to y_i and taken from y_j. Springs from plane Z touch planes Z-1..Z+1,
- * so planes of one colour (Z mod 3) run in parallel; the colour order fixes the
- * order of the sums: the same result for any thread count. */
+/* y = r - G u (r = NULL: y = G u) on the fine level's by-component vectors */
 static void geo_residual(const mg_hier *h, const struct lattice *L, const float *r, const float *u, float *y)
 {
-    const size_t n = L->n;
-    const int sz = L->sz;
-#pragma omp parallel
-    {
-#pragma omp for schedule(static)
-        for (size_t q = 0; q < 3 * n; q++)
-            y[q] = r ? r[q] : 0.0f;
-        float fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
-        for (int col = 0; col < 3; col++) {
-#pragma omp for schedule(static)
-            for (int Z = col; Z < sz; Z += 3)
-                for (int d = 0; d < LAT_NDIR; d++) {
-                    int lo[3], hi[3];
-                    lat_dir_range(L, d, lo, hi);
-                    if (Z < lo[2] || Z > hi[2])
-                        continue;
-                    const long off = L->off[d];
-                    for (int Y = lo[1]; Y <= hi[1]; Y++) {
-                        const size_t i0 = lattice_node(L, lo[0], Y, Z);
-                        const float *g = h->G + GW * ((size_t)d * n + i0);
-                        const uint8_t *br = L->broken + (size_t)d * n + i0;
-                        const float *ui = u + 3 * i0, *uj = u + 3 * (size_t)((long)i0 + off);
-                        float *yi = y + 3 * i0, *yj = y + 3 * (size_t)((long)i0 + off);
-                        const int m = hi[0] - lo[0] + 1;
-                        /* two passes, as in the lattice kernels: a vectorisable spring loop
-                         * into row buffers, then the two scatter loops (for d = x, y_j of
-                         * spring t is y_i of spring t+1) */
-                        for (int t = 0; t < m; t++) {
-                            const float *gb = g + GW * t;
-                            float msk = (float)(1 - br[t]);
-                            float d0 = uj[3 * t] - ui[3 * t], d1 = uj[3 * t + 1] - ui[3 * t + 1],
-                                  d2 = uj[3 * t + 2] - ui[3 * t + 2];
-                            float c1 = msk * gb[0], wd = msk * (gb[1] * d0 + gb[2] * d1 + gb[3] * d2);
-                            fx[t] = c1 * d0 + wd * gb[1];
-                            fy[t] = c1 * d1 + wd * gb[2];
-                            fz[t] = c1 * d2 + wd * gb[3];
-                        }
-                        /* y = r - G u: node i gets -(B(u_i - u_j)) = +f, node j gets -f */
-                        for (int t = 0; t < m; t++) {
-                            yi[3 * t] += fx[t];
-                            yi[3 * t + 1] += fy[t];
-                            yi[3 * t + 2] += fz[t];
-                        }
-                        for (int t = 0; t < m; t++) {
-                            yj[3 * t] -= fx[t];
-                            yj[3 * t + 1] -= fy[t];
-                            yj[3 * t + 2] -= fz[t];
-                        }
-                    }
-                }
-        }
-    }
-    if (!r) { /* y = G u: flip the sign of the accumulated -G u */
-#pragma omp parallel for schedule(static)
-        for (size_t q = 0; q < 3 * n; q++)
-            y[q] = -y[q];
-    }
+    lattice_block_residual(L, h->G, r, u, y);
 }
 
 static int full_build(mg_hier *h, const struct lattice *L)
@@ -849,7 +804,6 @@ static int full_build(mg_hier *h, const struct lattice *L)
  * side, all interior; the fine springs around a level-1 row all exist). The
  * classes are conservative: rows 1-2 from a boundary are interior-like already. */
 static inline int tclass(int P, int n) { return P <= 2 ? P : P >= n - 3 ? 6 - (n - 1 - P) : 3; }
-#define TCLASSES 343 /* 7 per axis */
 
 static inline int row_class(const mg_level *v, size_t I)
 {
@@ -926,13 +880,17 @@ static int template_build(mg_hier *h, const struct lattice *L)
         for (int c = 0; c < TCLASSES; c++)
             if (rep[c] != SIZE_MAX)
                 build_row(h, L, l, rep[c]);
+        /* rows of one class share their template row (read from cache by apply_A,
+         * and no 10^4-10^5 copies); build_row gives a row its own storage again */
+        for (int c = 0; c < TCLASSES; c++)
+            if (rep[c] != SIZE_MAX)
+                memcpy(v->T + (size_t)c * NB * BS, v->A + rep[c] * NB * BS, sizeof(float) * NB * BS);
 #pragma omp parallel for schedule(static)
         for (size_t I = 0; I < v->n; I++) {
-            size_t r = rep[row_class(v, I)];
-            if (r != I) {
-                memcpy(v->A + I * NB * BS, v->A + r * NB * BS, sizeof(float) * NB * BS);
-                memcpy(v->Dinv + I * BS, v->Dinv + r * BS, sizeof(float) * BS);
-            }
+            int c = row_class(v, I);
+            v->row[I] = v->T + (size_t)c * NB * BS;
+            if (rep[c] != I)
+                memcpy(v->Dinv + I * BS, v->Dinv + rep[c] * BS, sizeof(float) * BS);
         }
         h->rows_rebuilt += (long)v->n;
     }
@@ -1063,7 +1021,7 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
             geo_residual(h, L, NULL, x, y);
             return;
         }
-        lat_k0_residual_f(L, NULL, x, y);
+        lat_k0_residual_soa(L, NULL, x, y);
         return;
     }
     const int sx = v->s[0], sy = v->s[1], sz = v->s[2];
@@ -1072,7 +1030,7 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
         for (int Y = 0; Y < sy; Y++)
             for (int X = 0; X < sx; X++) {
                 size_t I = lvnode(v, X, Y, Z);
-                const float *A = v->A + I * NB * BS;
+                const float *A = v->row[I];
                 double a0 = 0, a1 = 0, a2 = 0;
                 if (X > 0 && X < sx - 1 && Y > 0 && Y < sy - 1 && Z > 0 && Z < sz - 1) {
                     /* interior: all 27 neighbours, no checks */
@@ -1115,9 +1073,25 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
             }
 }
 
-/* z (+)= Dinv * r  (add = 0: assign) */
-static void jacobi(const mg_level *v, const float *r, float *z, int add)
+/* z (+)= Dinv * r  (add = 0: assign); the fine level (l = 0) stores vectors by
+ * component, the coarse levels node by node */
+static void jacobi(const mg_level *v, int l, const float *r, float *z, int add)
 {
+    if (l == 0) {
+        const size_t n = v->n;
+#pragma omp parallel for schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            const float *D = v->Dinv + BS * i;
+            const float r0 = r[i], r1 = r[n + i], r2 = r[2 * n + i];
+            float q0 = D[0] * r0 + D[1] * r1 + D[2] * r2;
+            float q1 = D[3] * r0 + D[4] * r1 + D[5] * r2;
+            float q2 = D[6] * r0 + D[7] * r1 + D[8] * r2;
+            z[i] = add ? z[i] + q0 : q0;
+            z[n + i] = add ? z[n + i] + q1 : q1;
+            z[2 * n + i] = add ? z[2 * n + i] + q2 : q2;
+        }
+        return;
+    }
 #pragma omp parallel for schedule(static) if (v->n > 4096)
     for (size_t i = 0; i < v->n; i++) {
         const float *D = v->Dinv + BS * i, *ri = r + 3 * i;
@@ -1144,7 +1118,7 @@ static void residual(mg_hier *h, const struct lattice *L, int l, const float *r,
             geo_residual(h, L, r, z, t);
             return;
         }
-        lat_k0_residual_f(L, r, z, t);
+        lat_k0_residual_soa(L, r, z, t);
         return;
     }
     apply_A(h, L, l, z, t);
@@ -1181,6 +1155,7 @@ static void restrict_(mg_hier *h, int l, const float *rf, float *rc)
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     const axis_tab *T = h->tab[l];
+    const size_t es = l ? 3 : 1, cs = l ? 1 : F->n; /* fine entry (i, c) at es*i + cs*c */
 #pragma omp parallel for schedule(static) if (C->n > 512)
     for (int IZ = 0; IZ < C->s[2]; IZ++)
         for (int IY = 0; IY < C->s[1]; IY++) {
@@ -1190,12 +1165,12 @@ static void restrict_(mg_hier *h, int l, const float *rf, float *rc)
                 for (int fz = T[2].nlo[IZ]; fz <= T[2].nhi[IZ]; fz++)
                     for (int fy = T[1].nlo[IY]; fy <= T[1].nhi[IY]; fy++) {
                         double wyz = T[1].nw[IY][fy - T[1].nlo[IY]] * T[2].nw[IZ][fz - T[2].nlo[IZ]];
-                        const float *q = rf + 3 * lvnode(F, 0, fy, fz);
+                        const float *q = rf + es * lvnode(F, 0, fy, fz);
                         for (int fx = T[0].nlo[IX]; fx <= T[0].nhi[IX]; fx++) {
                             double w = wyz * T[0].nw[IX][fx - T[0].nlo[IX]];
-                            a0 += w * q[3 * fx];
-                            a1 += w * q[3 * fx + 1];
-                            a2 += w * q[3 * fx + 2];
+                            a0 += w * q[es * fx];
+                            a1 += w * q[es * fx + cs];
+                            a2 += w * q[es * fx + 2 * cs];
                         }
                     }
                 out[3 * IX] = a0;
@@ -1210,10 +1185,11 @@ static void prolong_add(mg_hier *h, int l, const float *zc, float *zf)
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     const axis_tab *T = h->tab[l];
+    const size_t es = l ? 3 : 1, cs = l ? 1 : F->n; /* fine entry (i, c) at es*i + cs*c */
 #pragma omp parallel for schedule(static) if (F->n > 4096)
     for (int z = 0; z < F->s[2]; z++)
         for (int y = 0; y < F->s[1]; y++) {
-            float *out = zf + 3 * lvnode(F, 0, y, z);
+            float *out = zf + es * lvnode(F, 0, y, z);
             for (int a = 0; a < T[2].ns[z]; a++)
                 for (int b = 0; b < T[1].ns[y]; b++) {
                     const double wyz = T[2].sw[z][a] * T[1].sw[y][b];
@@ -1229,9 +1205,9 @@ static void prolong_add(mg_hier *h, int l, const float *zc, float *zf)
                             a1 += w1v * q[3 * i1 + 1];
                             a2 += w1v * q[3 * i1 + 2];
                         }
-                        out[3 * x] += a0;
-                        out[3 * x + 1] += a1;
-                        out[3 * x + 2] += a2;
+                        out[es * x] += a0;
+                        out[es * x + cs] += a1;
+                        out[es * x + 2 * cs] += a2;
                     }
                 }
         }
@@ -1244,10 +1220,10 @@ static void vcycle(mg_hier *h, const struct lattice *L, int l, const float *r, f
         solve_coarsest(h, r, z);
         return;
     }
-    jacobi(v, r, z, 0);
+    jacobi(v, l, r, z, 0);
     for (int k = 1; k < h->nu; k++) {
         residual(h, L, l, r, z, v->t);
-        jacobi(v, v->t, z, 1);
+        jacobi(v, l, v->t, z, 1);
     }
     residual(h, L, l, r, z, v->t);
     mg_level *c = &h->lv[l + 1];
@@ -1256,32 +1232,50 @@ static void vcycle(mg_hier *h, const struct lattice *L, int l, const float *r, f
     prolong_add(h, l, c->z, z);
     for (int k = 0; k < h->nu; k++) {
         residual(h, L, l, r, z, v->t);
-        jacobi(v, v->t, z, 1);
+        jacobi(v, l, v->t, z, 1);
+    }
+}
+
+/* Node-by-node double (the solver's layout) to the fine level's single-precision
+ * by-component layout, and back. */
+static void to_fine(const mg_level *v, const double *a, float *f)
+{
+    const size_t n = v->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        f[i] = (float)a[3 * i];
+        f[n + i] = (float)a[3 * i + 1];
+        f[2 * n + i] = (float)a[3 * i + 2];
+    }
+}
+
+static void from_fine(const mg_level *v, const float *f, double *a)
+{
+    const size_t n = v->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        a[3 * i] = f[i];
+        a[3 * i + 1] = f[n + i];
+        a[3 * i + 2] = f[2 * n + i];
     }
 }
 
 void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z)
 {
     mg_level *v = &h->lv[0];
-    const size_t n3 = 3 * v->n;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n3; i++)
-        v->r[i] = (float)r[i];
+    to_fine(v, r, v->r);
     vcycle(h, L, 0, v->r, v->z);
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n3; i++)
-        z[i] = v->z[i];
+    from_fine(v, v->z, z);
 }
+
+void mg_apply_f(mg_hier *h, const struct lattice *L, const float *r, float *z) { vcycle(h, L, 0, r, z); }
 
 void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double *y)
 {
     mg_level *v = &h->lv[0];
-    const size_t n3 = 3 * v->n;
-    for (size_t i = 0; i < n3; i++)
-        v->r[i] = (float)u[i];
+    to_fine(v, u, v->r);
     apply_A(h, L, 0, v->r, v->t);
-    for (size_t i = 0; i < n3; i++)
-        y[i] = v->t[i];
+    from_fine(v, v->t, y);
 }
 
 int mg_levels(const mg_hier *h) { return h->nlev; }
@@ -1294,7 +1288,7 @@ size_t mg_bytes(const mg_hier *h)
         const mg_level *v = &h->lv[l];
         b += v->n * (BS * 4 + 1 + sizeof(size_t) + 3 * 3 * 4) + (l == 1 ? 2 * v->n * NB * BS * sizeof(float) : 0);
         if (l > 0)
-            b += v->n * (NB * BS * sizeof(float));
+            b += v->n * (NB * BS * sizeof(float) + sizeof *v->row) + TCLASSES * NB * BS * sizeof(float);
     }
     if (h->geo) /* + G; A1g (one double per entry) takes the place of M1 + M2 (two floats) */
         b += h->nslots * GW * sizeof(float);

@@ -34,6 +34,9 @@ int mg_is_current(const mg_hier *h);
 void mg_set_template(mg_hier *h, int on);
 /* z = M^-1 r (one V-cycle), full 3n vectors. */
 void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z);
+/* The same V-cycle on single-precision vectors stored by component (r[c*n + i],
+ * the layout of lattice_block_residual), without conversions; z must not alias r. */
+void mg_apply_f(mg_hier *h, const struct lattice *L, const float *r, float *z);
 /* Diagnostics. y = A_0 u, the fine-level operator (K0, or the frozen Hessian in
  * geometry mode) in single precision. */
 void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double *y);

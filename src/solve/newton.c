@@ -1,8 +1,11 @@
 /* newton.c — RELAX_METHOD_FAST: inexact Newton minimisation of the elastic
  * energy (eqnEne) with an energy (Armijo) line search; each Newton step solves
- * H dx = -g (H: Gauss-Newton spring Hessian, matrix-free, its spring scalars
- * frozen per Newton step by lattice_hess_freeze) by conjugate gradients
- * preconditioned with one multigrid V-cycle on the reference stiffness (mg.c).
+ * H dx = -g (H: Gauss-Newton spring Hessian, frozen per Newton step as one
+ * single-precision block per spring by lattice_hess_blocks) by conjugate gradients
+ * preconditioned with one multigrid V-cycle on the reference stiffness (mg.c). The
+ * inner CG runs in single precision on vectors stored by component, the layout of
+ * the block product and of the multigrid's fine level: it only has to reduce the
+ * residual by NEWTON_ETA; gradients, energies and the line search stay double.
  * Box solves use the plain CG of relax.c. */
 #include <math.h>
 #include <stdlib.h>
@@ -28,11 +31,13 @@ static double nt_now(void)
 
 static int ensure(relax_solver *s, df_error *e)
 {
-    double **v[] = {&s->nr, &s->nz, &s->np, &s->nq, &s->ndx};
+    if (!s->ndx && !(s->ndx = bigmem_alloc(s->n3 * sizeof(double))))
+        return df_error_set(e, DF_EMEM, "relax: out of memory (Newton step)");
+    float **v[] = {&s->nr, &s->nz, &s->np, &s->nq, &s->nd};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!*v[i] && !(*v[i] = bigmem_alloc(s->n3 * sizeof(double))))
+        if (!*v[i] && !(*v[i] = bigmem_alloc(s->n3 * sizeof(float))))
             return df_error_set(e, DF_EMEM, "relax: out of memory (Newton vectors)");
-    if (!s->hcoef && !(s->hcoef = bigmem_alloc(lattice_hess_frozen_floats(s->L) * sizeof(float))))
+    if (!s->hblk && !(s->hblk = bigmem_alloc(lattice_hess_block_floats(s->L) * sizeof(float))))
         return df_error_set(e, DF_EMEM, "relax: out of memory (frozen Hessian)");
     if (!s->mg)
         return mg_create(s->L, &s->mg, e);
@@ -105,6 +110,98 @@ static void remove_rigid(const struct lattice *L, const double *x, double *dx)
     }
 }
 
+/* ---- the inner CG's vectors: single precision, stored by component (u[c*n + i],
+ * the layout of lattice_block_residual and mg_apply_f); reductions per plane in
+ * double, added in plane order (thread-count independent) ---- */
+
+/* f = -a (a: node by node, double) */
+static void neg_to_soa(const struct lattice *L, const double *a, float *f)
+{
+    const size_t n = L->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        f[i] = (float)-a[3 * i];
+        f[n + i] = (float)-a[3 * i + 1];
+        f[2 * n + i] = (float)-a[3 * i + 2];
+    }
+}
+
+static void from_soa(const struct lattice *L, const float *f, double *a)
+{
+    const size_t n = L->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        a[3 * i] = f[i];
+        a[3 * i + 1] = f[n + i];
+        a[3 * i + 2] = f[2 * n + i];
+    }
+}
+
+static double soa_dot(const struct lattice *L, const float *a, const float *b)
+{
+    double part[LAT_MAXROW];
+    const size_t n = L->n, plane = (size_t)L->sx * L->sy;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < L->sz; Z++) {
+        double s = 0.0;
+        for (int c = 0; c < 3; c++) {
+            const float *pa = a + c * n + Z * plane, *pb = b + c * n + Z * plane;
+            double s4[4] = {0, 0, 0, 0};
+            size_t t = 0;
+            for (; t + 4 <= plane; t += 4)
+                for (int u = 0; u < 4; u++)
+                    s4[u] += (double)pa[t + u] * pb[t + u];
+            for (; t < plane; t++)
+                s4[0] += (double)pa[t] * pb[t];
+            s += (s4[0] + s4[1]) + (s4[2] + s4[3]);
+        }
+        part[Z] = s;
+    }
+    double s = 0.0;
+    for (int Z = 0; Z < L->sz; Z++)
+        s += part[Z];
+    return s;
+}
+
+/* dx += alpha q, r -= alpha Hq; returns max over nodes of |r| */
+static double soa_step(const struct lattice *L, float alpha, const float *q, const float *Hq, float *dx, float *r)
+{
+    double part[LAT_MAXROW];
+    const size_t n = L->n, plane = (size_t)L->sx * L->sy;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < L->sz; Z++) {
+        const size_t i0 = Z * plane;
+        for (size_t i = i0; i < i0 + plane; i++) {
+            dx[i] += alpha * q[i];
+            dx[n + i] += alpha * q[n + i];
+            dx[2 * n + i] += alpha * q[2 * n + i];
+            r[i] -= alpha * Hq[i];
+            r[n + i] -= alpha * Hq[n + i];
+            r[2 * n + i] -= alpha * Hq[2 * n + i];
+        }
+        float mx = 0.0f;
+        for (size_t i = i0; i < i0 + plane; i++) {
+            float f2 = r[i] * r[i] + r[n + i] * r[n + i] + r[2 * n + i] * r[2 * n + i];
+            mx = f2 > mx ? f2 : mx;
+        }
+        part[Z] = mx;
+    }
+    double mx = 0.0;
+    for (int Z = 0; Z < L->sz; Z++)
+        if (isnan(part[Z]) || part[Z] > mx)
+            mx = part[Z];
+    return sqrt(mx);
+}
+
+/* q = z + beta q */
+static void soa_xpby(const struct lattice *L, const float *z, float beta, float *q)
+{
+    const size_t n3 = 3 * L->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n3; i++)
+        q[i] = z[i] + beta * q[i];
+}
+
 static int is_full(const region *R, const struct lattice *L)
 {
     return R->lo[0] == 0 && R->lo[1] == 0 && R->lo[2] == 0 && R->hi[0] == L->sx - 1 && R->hi[1] == L->sy - 1 &&
@@ -126,7 +223,8 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
     s->prof[0] += nt_now() - t0;
     const int lo[3] = {0, 0, 0}, hi[3] = {L->sx - 1, L->sy - 1, L->sz - 1};
     double *x = L->x, *g = s->g, *gt = s->gt, *x0 = s->x0;
-    double *r = s->nr, *z = s->nz, *q = s->np, *Hq = s->nq, *dx = s->ndx;
+    float *r = s->nr, *z = s->nz, *q = s->np, *Hq = s->nq, *dxf = s->nd;
+    double *dx = s->ndx;
     long nge = 0, it = 0, inner = 0;
     double E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, lo, hi);
     nge++;
@@ -150,53 +248,46 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
          * overshot by 3-8x and cost ~1 PCG iteration per solve after a break (50^3 onset
          * step: 29.7 s vs 33.9 s, median of 3; same broken springs) */
         double inner_tol = fmax(NEWTON_FLOOR * opt->tol_force, eta_t * res);
-        long inner0 = inner;
-        /* the Hessian is fixed during the inner solve: its spring scalars once per
-         * Newton step, then products without square roots (warm 50^3 solve: H v
-         * 0.059 -> 0.043 s, bench/RESULTS.md) */
-        const int frozen = !s->hess_on_the_fly;
-        if (frozen) {
-            t0 = nt_now();
-            lattice_hess_freeze(L, x, s->hcoef);
-            s->prof[2] += nt_now() - t0;
-        }
-        region_axpby(R, -1.0, g, 0.0, r);
-        memset(dx, 0, sizeof(double) * s->n3);
+        /* the Hessian is fixed during the inner solve: its blocks once per Newton step,
+         * then products without square roots on single-precision vectors by component
+         * (bench/RESULTS.md, 2026-12-15) */
         t0 = nt_now();
-        mg_apply(s->mg, L, r, z);
+        lattice_hess_blocks(L, x, s->hblk);
+        s->prof[2] += nt_now() - t0;
+        neg_to_soa(L, g, r);
+        memset(dxf, 0, sizeof(float) * s->n3);
+        t0 = nt_now();
+        mg_apply_f(s->mg, L, r, z);
         s->prof[1] += nt_now() - t0;
-        region_copy(R, z, q);
-        double rz = region_dot(R, r, z);
+        memcpy(q, z, sizeof(float) * s->n3);
+        double rz = soa_dot(L, r, z);
         for (int k = 0; k < NEWTON_KMAX; k++) {
             t0 = nt_now();
-            if (frozen)
-                lattice_hess_vec_frozen(L, x, s->hcoef, q, Hq);
-            else
-                lattice_hess_vec(L, x, q, Hq);
+            lattice_block_residual(L, s->hblk, NULL, q, Hq);
             s->prof[2] += nt_now() - t0;
             nge++;
-            double qHq = region_dot(R, q, Hq);
+            double qHq = soa_dot(L, q, Hq);
             if (!(qHq > 0.0) || !(rz > 0.0)) {
                 /* negative curvature (compressed springs, exact Hessian) or a degenerate
                  * preconditioner: truncate (Steihaug); on the first iteration take the
                  * preconditioned steepest-descent direction */
                 if (k == 0 && rz > 0.0)
-                    region_copy(R, z, dx);
+                    memcpy(dxf, z, sizeof(float) * s->n3);
                 break;
             }
             double alpha = rz / qHq;
-            region_axpby(R, alpha, q, 1.0, dx);
-            region_axpby(R, -alpha, Hq, 1.0, r);
+            double rmax = soa_step(L, (float)alpha, q, Hq, dxf, r);
             inner++;
-            if (region_max_norm(R, r) <= inner_tol)
+            if (rmax <= inner_tol)
                 break;
             t0 = nt_now();
-            mg_apply(s->mg, L, r, z);
+            mg_apply_f(s->mg, L, r, z);
             s->prof[1] += nt_now() - t0;
-            double rz_new = region_dot(R, r, z);
-            region_axpby(R, 1.0, z, rz_new / rz, q);
+            double rz_new = soa_dot(L, r, z);
+            soa_xpby(L, z, (float)(rz_new / rz), q);
             rz = rz_new;
         }
+        from_soa(L, dxf, dx);
         remove_rigid(L, x, dx);
         double gp = region_dot(R, g, dx);
         int ok = 0;
@@ -240,7 +331,6 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             goto done;
         }
         it++;
-        (void)inner0;
         double E_old = E;
         E = Et;
         double *tmp = g;
@@ -269,8 +359,9 @@ void newton_free(relax_solver *s)
     bigmem_free(s->nz);
     bigmem_free(s->np);
     bigmem_free(s->nq);
+    bigmem_free(s->nd);
     bigmem_free(s->ndx);
-    bigmem_free(s->hcoef);
+    bigmem_free(s->hblk);
 }
 
 int relax_refresh_preconditioner(relax_solver *s, df_error *e)
@@ -281,7 +372,6 @@ int relax_refresh_preconditioner(relax_solver *s, df_error *e)
 
 long relax_last_inner_iterations(const relax_solver *s) { return s->last_inner; }
 
-void relax_set_hessian_on_the_fly(relax_solver *s, int on) { s->hess_on_the_fly = on != 0; }
 
 void relax_last_profile(const relax_solver *s, double t[4])
 {

@@ -66,9 +66,6 @@ const double *relax_gradient(const relax_solver *s);
  * followed incrementally. For cracked lattices, whose springs have turned away
  * from their reference directions (mg.h). */
 int relax_refresh_preconditioner(relax_solver *s, df_error *e);
-/* FAST method: inner CG products with the Hessian's spring scalars frozen per Newton
- * step (default, on = 0) or recomputed in every product (on = 1; for comparisons). */
-void relax_set_hessian_on_the_fly(relax_solver *s, int on);
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
 /* FAST method: wall seconds of the last global solve in [0] preconditioner update,

@@ -12,9 +12,9 @@ struct relax_solver {
     struct lattice *L;
     size_t n3;
     double *g, *gt, *d, *x0;         /* CG work vectors (3n) */
-    double *nr, *nz, *np, *nq, *ndx; /* Newton-Krylov work vectors (3n), lazily allocated */
-    float *hcoef;                    /* spring scalars of the Hessian frozen per Newton step (lattice_hess_freeze) */
-    int hess_on_the_fly;             /* 1: inner products by lattice_hess_vec instead (benchmarks) */
+    float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (3n, by component), lazily allocated */
+    double *ndx;                     /* the Newton step (3n, node by node) */
+    float *hblk;                     /* Hessian blocks frozen per Newton step (lattice_hess_blocks) */
     struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
     long last_inner;                 /* inner CG iterations of the last solve */
     double prof[4];                  /* last FAST solve: seconds in mg_update, V-cycles, H v, line-search gradients */
