@@ -138,23 +138,37 @@ int main(void)
                gn ? "Gauss-Newton" : "exact", err, err2, mx);
     }
     lattice_set_exact_hessian(L, 1);
-    /* K0 residual on by-component vectors = the node-by-node float kernel, bit for bit */
+    /* K0 residual on by-component vectors = the node-by-node float kernel, bit for bit,
+     * with broken springs in the planes the by-component kernel runs as whole planes
+     * (Z = 2, 3 here), at the faces X = 0 and Y = 0 too, and after the broken flags
+     * were set wholesale (the path of a resume) */
+    const int brk[][4] = {{0, 2, 2, 0}, {2, 2, 2, 5}, {3, 3, 3, 8}, {4, 0, 2, 3}, {2, 2, 3, 2}, {0, 0, 3, 7}};
+    for (size_t b = 0; b < sizeof brk / sizeof brk[0]; b++)
+        lattice_break(L, lattice_spring_id(L, brk[b][0], brk[b][1], brk[b][2], brk[b][3]));
     float *ua = malloc(sizeof(float) * n3), *ra = malloc(sizeof(float) * n3), *ya = malloc(sizeof(float) * n3);
     for (size_t i = 0; i < nn; i++)
         for (int c = 0; c < 3; c++) {
             ua[3 * i + c] = uf[c * nn + i];
             ra[3 * i + c] = rf[c * nn + i];
         }
-    lat_k0_residual_f(L, ra, ua, ya);
-    lat_k0_residual_soa(L, rf, uf, yf);
-    size_t diff = 0, nz = 0;
-    for (size_t i = 0; i < nn; i++)
-        for (int c = 0; c < 3; c++) {
-            diff += memcmp(&ya[3 * i + c], &yf[c * nn + i], sizeof(float)) != 0;
-            nz += yf[c * nn + i] != rf[c * nn + i];
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) { /* the same flags set wholesale */
+            uint8_t *fl = malloc(lattice_n_slots(L));
+            memcpy(fl, lattice_broken_flags(L), lattice_n_slots(L));
+            CHECK(lattice_set_broken_flags(L, fl, lattice_n_slots(L)) == DF_OK, "set broken flags");
+            free(fl);
         }
-    CHECK(diff == 0 && nz > n3 / 2, "K0 residual by component vs node by node: %zu of %zu differ (%zu moved)", diff, n3,
-          nz);
+        lat_k0_residual_f(L, ra, ua, ya);
+        lat_k0_residual_soa(L, rf, uf, yf);
+        size_t diff = 0, nz = 0;
+        for (size_t i = 0; i < nn; i++)
+            for (int c = 0; c < 3; c++) {
+                diff += memcmp(&ya[3 * i + c], &yf[c * nn + i], sizeof(float)) != 0;
+                nz += yf[c * nn + i] != rf[c * nn + i];
+            }
+        CHECK(diff == 0 && nz > n3 / 2, "K0 residual by component vs node by node (%s): %zu of %zu differ (%zu moved)",
+              pass ? "flags set" : "springs broken", diff, n3, nz);
+    }
     free(blk);
     free(uf);
     free(rf);

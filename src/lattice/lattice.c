@@ -12,6 +12,22 @@
 const int LAT_DIR[LAT_NDIR][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, -1, 0},
                                   {1, 0, 1}, {1, 0, -1}, {0, 1, 1}, {0, 1, -1}};
 
+/* alive = valid and not broken, from the broken flags */
+static void set_alive(lattice *L)
+{
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int lo[3], hi[3];
+        lat_dir_range(L, d, lo, hi);
+        for (int Z = 0; Z < L->sz; Z++)
+            for (int Y = 0; Y < L->sy; Y++)
+                for (int X = 0; X < L->sx; X++) {
+                    size_t s = (size_t)d * L->n + lattice_node(L, X, Y, Z);
+                    int valid = X >= lo[0] && X <= hi[0] && Y >= lo[1] && Y <= hi[1] && Z >= lo[2] && Z <= hi[2];
+                    L->alive[s] = (uint8_t)(valid && !L->broken[s]);
+                }
+    }
+}
+
 int lattice_create(const df_params *p, lattice **out, df_error *e)
 {
     *out = NULL;
@@ -42,7 +58,8 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
     L->theta = malloc(sizeof(double) * sz);
     L->x = bigmem_alloc(sizeof(double) * 3 * L->n);
     L->broken = bigmem_alloc((size_t)LAT_NDIR * L->n);
-    if (!L->rest || !L->theta || !L->x || !L->broken) {
+    L->alive = bigmem_alloc((size_t)LAT_NDIR * L->n);
+    if (!L->rest || !L->theta || !L->x || !L->broken || !L->alive) {
         lattice_free(L);
         return df_error_set(e, DF_EMEM, "lattice: out of memory for %zu nodes", (size_t)sx * sy * sz);
     }
@@ -55,6 +72,7 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
         lat_dir_range(L, d, lo, hi);
         L->n_springs += (size_t)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
     }
+    set_alive(L);
     for (int Z = 0; Z < sz; Z++)
         L->theta[Z] = L->theta_S;
     lattice_set_theta(L, L->theta, L->theta_S, L->kappa);
@@ -71,6 +89,7 @@ void lattice_free(lattice *L)
     free(L->theta);
     bigmem_free(L->x);
     bigmem_free(L->broken);
+    bigmem_free(L->alive);
     free(L);
 }
 
@@ -117,6 +136,7 @@ void lattice_break(lattice *L, size_t sid)
     if (!lattice_slot_valid(L, sid) || L->broken[sid])
         return;
     L->broken[sid] = 1;
+    L->alive[sid] = 0;
     L->n_broken++;
     L->broken_version++;
 }
@@ -651,6 +671,7 @@ int lattice_set_broken_flags(lattice *L, const uint8_t *flags, size_t n)
         nb += flags[s];
     }
     memcpy(L->broken, flags, n);
+    set_alive(L);
     L->n_broken = nb;
     L->broken_version++;
     return DF_OK;
@@ -675,25 +696,25 @@ void lat_k0_apply(const lattice *L, const double *u, double *y) { lat_k0_residua
 #undef K0T
 #undef K0SFX
 
-/* The interior X of one row (all 18 terms present; invalid ones carry KD = 0),
- * for lat_k0_residual_soa: a separate function with restrict-qualified rows so
- * that the compiler vectorises the X loop. */
-static void k0s_interior(int sx, float *restrict y0, float *restrict y1, float *restrict y2, const float *restrict u0,
+/* The 18 terms of nodes x0 <= X < x1 of a run (invalid ones carry a 0 in KD or in
+ * the mask BB), for lat_k0_residual_soa: a separate function with restrict-qualified
+ * rows so that the compiler vectorises the X loop. */
+static void k0s_run(int x0, int x1, float *restrict y0, float *restrict y1, float *restrict y2, const float *restrict u0,
                          const float *restrict u1, const float *restrict u2, const long OFF[18],
                          const uint8_t *const BB[18], const float KD[18])
 {
 #define K0S_NN(k, A)                                                                                                   \
     do {                                                                                                               \
-        float f = KD[k] * (float)(1 - BB[k][X]) * (u##A[X + OFF[k]] - u##A[X]);                                       \
+        float f = KD[k] * (float)BB[k][X] * (u##A[X + OFF[k]] - u##A[X]);                                             \
         a##A -= f;                                                                                                     \
     } while (0)
 #define K0S_NNN(k, A, B, SG)                                                                                           \
     do {                                                                                                               \
-        float f = KD[k] * (float)(1 - BB[k][X]) * ((u##A[X + OFF[k]] - u##A[X]) + SG * (u##B[X + OFF[k]] - u##B[X])); \
+        float f = KD[k] * (float)BB[k][X] * ((u##A[X + OFF[k]] - u##A[X]) + SG * (u##B[X + OFF[k]] - u##B[X]));       \
         a##A -= f;                                                                                                     \
         a##B -= SG * f;                                                                                                \
     } while (0)
-    for (int X = 1; X < sx - 1; X++) {
+    for (int X = x0; X < x1; X++) {
         float a0 = y0[X], a1 = y1[X], a2 = y2[X];
         K0S_NN(0, 0);
         K0S_NN(1, 0);
@@ -731,7 +752,36 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
     const size_t n = L->n;
     const float sgn = r ? -1.0f : 1.0f;
 #pragma omp parallel for schedule(static)
-    for (int Z = 0; Z < sz; Z++)
+    for (int Z = 0; Z < sz; Z++) {
+        if (Z >= 2 && Z < sz - 2) {
+            /* a plane away from the top and bottom as one run of sx*sy nodes: every
+             * neighbour index is inside the arrays, and the alive mask zeroes the
+             * terms of springs that leave the lattice in X or Y (no per-row setup,
+             * no scalar end columns) */
+            const size_t base = lattice_node(L, 0, 0, Z), m = (size_t)sx * sy;
+            long OFF[18];
+            const uint8_t *BB[18];
+            float KD[18];
+            for (int d = 0; d < LAT_NDIR; d++) {
+                const long off = L->off[d];
+                const uint8_t *al = L->alive + (size_t)d * n + base;
+                const float kd = (float)(sgn * (d < 3 ? L->k[d] : 0.5 * L->k[d]));
+                OFF[2 * d] = off;
+                OFF[2 * d + 1] = -off;
+                BB[2 * d] = al;
+                BB[2 * d + 1] = al - off;
+                KD[2 * d] = KD[2 * d + 1] = kd;
+            }
+            for (int c = 0; c < 3; c++) {
+                if (r)
+                    memcpy(y + c * n + base, r + c * n + base, sizeof(float) * m);
+                else
+                    memset(y + c * n + base, 0, sizeof(float) * m);
+            }
+            k0s_run(0, (int)m, y + base, y + n + base, y + 2 * n + base, u + base, u + n + base, u + 2 * n + base,
+                    OFF, BB, KD);
+            continue;
+        }
         for (int Y = 0; Y < sy; Y++) {
             const size_t base = lattice_node(L, 0, Y, Z);
             float *restrict y0 = y + base, *restrict y1 = y + n + base, *restrict y2 = y + 2 * n + base;
@@ -742,7 +792,7 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
             for (int d = 0; d < LAT_NDIR; d++) {
                 const int *o = LAT_DIR[d];
                 const long off = L->off[d];
-                const uint8_t *br = L->broken + (size_t)d * n + base;
+                const uint8_t *br = L->alive + (size_t)d * n + base;
                 const float kd = (float)(sgn * (d < 3 ? L->k[d] : 0.5 * L->k[d]));
                 for (int pass = 0; pass < 2; pass++) {
                     int k = 2 * d + pass;
@@ -753,10 +803,11 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
                     KD[k] = ok ? kd : 0.0f;
                 }
             }
-            for (int X = 0; X < sx; X++) {
-                y0[X] = r ? r[base + X] : 0.0f;
-                y1[X] = r ? r[n + base + X] : 0.0f;
-                y2[X] = r ? r[2 * n + base + X] : 0.0f;
+            for (int c = 0; c < 3; c++) {
+                if (r)
+                    memcpy(y + c * n + base, r + c * n + base, sizeof(float) * sx);
+                else
+                    memset(y + c * n + base, 0, sizeof(float) * sx);
             }
             float *yc[3] = {y0, y1, y2};
             const float *uc[3] = {u0, u1, u2};
@@ -774,12 +825,13 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
                     float du = uc[A][X + of] - uc[A][X];
                     if (B >= 0)
                         du = du + CS[d] * (uc[B][X + of] - uc[B][X]);
-                    float f = KD[k] * (float)(1 - BB[k][X]) * du;
+                    float f = KD[k] * (float)BB[k][X] * du;
                     yc[A][X] -= f;
                     if (B >= 0)
                         yc[B][X] -= CS[d] * f;
                 }
             }
-            k0s_interior(sx, y0, y1, y2, u0, u1, u2, OFF, BB, KD);
+            k0s_run(1, sx - 1, y0, y1, y2, u0, u1, u2, OFF, BB, KD);
         }
+    }
 }

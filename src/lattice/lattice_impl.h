@@ -22,6 +22,7 @@ struct lattice {
     double theta_S, kappa;
     double *x;               /* positions, interleaved xyz */
     uint8_t *broken;         /* per slot */
+    uint8_t *alive;          /* per slot: 1 = valid and not broken (the masks of whole-plane kernel loops) */
     uint64_t broken_version; /* incremented by every break (for caches) */
     int exact_hessian;       /* 1: keep negative (1-a/l) of compressed springs in lattice_hess_vec */
 };

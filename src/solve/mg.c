@@ -22,6 +22,9 @@
 #include <string.h>
 
 #define MG_MAXLEV 12
+/* smallest level whose loops run in parallel: below it a fork/join costs more than
+ * the loop (level 2 of 50^3, 2744 nodes, ran serial at 4096 while the other core spun) */
+#define MG_PAR_MIN 1000
 #define NB 27
 #define BS 9
 #define CENTRE 13
@@ -1025,7 +1028,7 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
         return;
     }
     const int sx = v->s[0], sy = v->s[1], sz = v->s[2];
-#pragma omp parallel for schedule(static) if (v->n > 4096)
+#pragma omp parallel for schedule(static) if (v->n > MG_PAR_MIN)
     for (int Z = 0; Z < sz; Z++)
         for (int Y = 0; Y < sy; Y++)
             for (int X = 0; X < sx; X++) {
@@ -1092,7 +1095,7 @@ static void jacobi(const mg_level *v, int l, const float *r, float *z, int add)
         }
         return;
     }
-#pragma omp parallel for schedule(static) if (v->n > 4096)
+#pragma omp parallel for schedule(static) if (v->n > MG_PAR_MIN)
     for (size_t i = 0; i < v->n; i++) {
         const float *D = v->Dinv + BS * i, *ri = r + 3 * i;
         float q0 = D[0] * ri[0] + D[1] * ri[1] + D[2] * ri[2];
@@ -1122,7 +1125,7 @@ static void residual(mg_hier *h, const struct lattice *L, int l, const float *r,
         return;
     }
     apply_A(h, L, l, z, t);
-#pragma omp parallel for schedule(static) if (v->n > 4096)
+#pragma omp parallel for schedule(static) if (v->n > MG_PAR_MIN)
     for (size_t i = 0; i < 3 * v->n; i++)
         t[i] = r[i] - t[i];
 }
@@ -1156,7 +1159,7 @@ static void restrict_(mg_hier *h, int l, const float *rf, float *rc)
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     const axis_tab *T = h->tab[l];
     const size_t es = l ? 3 : 1, cs = l ? 1 : F->n; /* fine entry (i, c) at es*i + cs*c */
-#pragma omp parallel for schedule(static) if (C->n > 512)
+#pragma omp parallel for schedule(static) if (C->n > MG_PAR_MIN / 8)
     for (int IZ = 0; IZ < C->s[2]; IZ++)
         for (int IY = 0; IY < C->s[1]; IY++) {
             float *out = rc + 3 * lvnode(C, 0, IY, IZ);
@@ -1186,7 +1189,7 @@ static void prolong_add(mg_hier *h, int l, const float *zc, float *zf)
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     const axis_tab *T = h->tab[l];
     const size_t es = l ? 3 : 1, cs = l ? 1 : F->n; /* fine entry (i, c) at es*i + cs*c */
-#pragma omp parallel for schedule(static) if (F->n > 4096)
+#pragma omp parallel for schedule(static) if (F->n > MG_PAR_MIN)
     for (int z = 0; z < F->s[2]; z++)
         for (int y = 0; y < F->s[1]; y++) {
             float *out = zf + es * lvnode(F, 0, y, z);
