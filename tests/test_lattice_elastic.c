@@ -104,6 +104,11 @@ int main(void)
     CHECK(err < 1e-6 * (1 + mx), "exact Hessian-vector vs FD of the gradient: err %.3g (max %.3g)", err, mx);
     printf("Hessian-vector vs FD: max err %.3g (max |Hv| %.3g)\n", err, mx);
 
+    /* broken springs in the planes the by-component kernels run as whole planes
+     * (Z = 2, 3 here), at the faces X = 0 and Y = 0 too */
+    const int brk[][4] = {{0, 2, 2, 0}, {2, 2, 2, 5}, {3, 3, 3, 8}, {4, 0, 2, 3}, {2, 2, 3, 2}, {0, 0, 3, 7}};
+    for (size_t b = 0; b < sizeof brk / sizeof brk[0]; b++)
+        lattice_break(L, lattice_spring_id(L, brk[b][0], brk[b][1], brk[b][2], brk[b][3]));
     /* Hessian blocks frozen in single precision, product on by-component vectors =
      * the on-the-fly product, exact and Gauss-Newton forms, both y = H u and
      * y = r - H u; an all-zero block array would give Hv = 0 and fail */
@@ -139,12 +144,8 @@ int main(void)
     }
     lattice_set_exact_hessian(L, 1);
     /* K0 residual on by-component vectors = the node-by-node float kernel, bit for bit,
-     * with broken springs in the planes the by-component kernel runs as whole planes
-     * (Z = 2, 3 here), at the faces X = 0 and Y = 0 too, and after the broken flags
-     * were set wholesale (the path of a resume) */
-    const int brk[][4] = {{0, 2, 2, 0}, {2, 2, 2, 5}, {3, 3, 3, 8}, {4, 0, 2, 3}, {2, 2, 3, 2}, {0, 0, 3, 7}};
-    for (size_t b = 0; b < sizeof brk / sizeof brk[0]; b++)
-        lattice_break(L, lattice_spring_id(L, brk[b][0], brk[b][1], brk[b][2], brk[b][3]));
+     * with the springs broken above, and after the broken flags were set wholesale
+     * (the path of a resume) */
     float *ua = malloc(sizeof(float) * n3), *ra = malloc(sizeof(float) * n3), *ya = malloc(sizeof(float) * n3);
     for (size_t i = 0; i < nn; i++)
         for (int c = 0; c < 3; c++) {

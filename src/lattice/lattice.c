@@ -438,8 +438,9 @@ double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v,
 size_t lattice_hess_block_floats(const lattice *L) { return LAT_HB * (size_t)LAT_NDIR * L->n; }
 
 /* The block of every valid slot (broken ones too: the products mask them, so a
- * restored spring needs no new block); invalid slots are neither written nor read.
- * Rows of valid slots are contiguous in X: the loop vectorises, square root included. */
+ * restored spring needs no new block), stored by component: G[(LAT_HB d + c) n + i]
+ * for slot (d, i); invalid slots are not written (zero from the allocation). Rows
+ * of valid slots are contiguous in X: the loop vectorises, square root included. */
 void lattice_hess_blocks(const lattice *L, const double *x, float *G)
 {
     const size_t n = L->n;
@@ -457,7 +458,8 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
             const int m = hi[0] - lo[0] + 1;
             for (int Y = lo[1]; Y <= hi[1]; Y++) {
                 const size_t i0 = lattice_node(L, lo[0], Y, Z);
-                float *restrict g = G + LAT_HB * ((size_t)d * n + i0);
+                float *restrict g0 = G + (LAT_HB * (size_t)d) * n + i0, *restrict g1 = g0 + n, *restrict g2 = g1 + n,
+                                *restrict g3 = g2 + n;
                 const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
                 for (int t = 0; t < m; t++) {
                     const double r0 = xj[3 * t] - xi[3 * t], r1 = xj[3 * t + 1] - xi[3 * t + 1],
@@ -465,73 +467,97 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
                     double c1, c2;
                     hess_scalars(kd, a, r0 * r0 + r1 * r1 + r2 * r2, gn, &c1, &c2);
                     const double w = sqrt(c2); /* c2 = k a / l^3 (or k / l^2 clamped) >= 0 */
-                    g[LAT_HB * t] = (float)c1;
-                    g[LAT_HB * t + 1] = (float)(w * r0);
-                    g[LAT_HB * t + 2] = (float)(w * r1);
-                    g[LAT_HB * t + 3] = (float)(w * r2);
+                    g0[t] = (float)c1;
+                    g1[t] = (float)(w * r0);
+                    g2[t] = (float)(w * r1);
+                    g3[t] = (float)(w * r2);
                 }
             }
         }
 }
 
-/* y = r - G u (r = NULL: y = G u), float, vectors by component (y[c*n + i]). Each
- * spring is read once: f = B (u_j - u_i) is added to y_i and taken from y_j.
- * Springs from plane Z touch planes Z-1..Z+1, so planes of one colour (Z mod 3)
- * run in parallel; the colour order fixes the order of the sums: the same result
- * for any thread count. */
+/* One term of the block product for the m nodes of a run: the spring whose block is
+ * g0..g3 (c1, w) and whose other end is at offset off, masked by al:
+ * y += B (u_other - u_self). A separate function with restrict-qualified rows so
+ * that the loop vectorises. */
+static void blk_term(int m, float *restrict y0, float *restrict y1, float *restrict y2,
+                     const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
+                     const float *restrict g0, const float *restrict g1, const float *restrict g2,
+                     const float *restrict g3, const uint8_t *restrict al)
+{
+    for (int X = 0; X < m; X++) {
+        const float msk = (float)al[X];
+        const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
+        const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
+        y0[X] += c1 * d0 + wd * g1[X];
+        y1[X] += c1 * d1 + wd * g2[X];
+        y2[X] += c1 * d2 + wd * g3[X];
+    }
+}
+
+/* The 18 terms (9 directions, either end) of the nodes x0 <= X < x1 of the run that
+ * starts at node base; ok[k] = 0 drops term k (its far row is outside the lattice) */
+static void blk_run(const lattice *L, const float *G, const float *u, float *y, size_t base, int x0, int x1,
+                    const int ok[18])
+{
+    const size_t n = L->n, b0 = base + (size_t)x0;
+    for (int k = 0; k < 18; k++) {
+        if (!ok[k])
+            continue;
+        const int d = k / 2;
+        const long off = k % 2 ? -L->off[d] : L->off[d];
+        /* the spring's start node (inside the arrays for every term that is not dropped) */
+        const size_t slot = k % 2 ? (size_t)((long)b0 + off) : b0;
+        const float *g = G + (LAT_HB * (size_t)d) * n + slot;
+        blk_term(x1 - x0, y + b0, y + n + b0, y + 2 * n + b0, u + b0, u + n + b0, u + 2 * n + b0, off, g, g + n,
+                 g + 2 * n, g + 3 * n, L->alive + (size_t)d * n + slot);
+    }
+}
+
+/* y = r - G u (r = NULL: y = G u), float, vectors by component (y[c*n + i]), in
+ * gather form: each node sums the 18 springs at it (each spring is evaluated from
+ * both ends), so planes run in parallel without colours and every y is written by
+ * one thread, in a fixed term order: the same result for any thread count. Planes
+ * 2..sz-3 run as one run of sx*sy nodes (all neighbour indices inside the arrays,
+ * the alive mask zeroes springs that leave in X or Y); the outer planes row by row,
+ * with the end columns apart. */
 void lattice_block_residual(const lattice *L, const float *G, const float *r, const float *u, float *y)
 {
     const size_t n = L->n;
-    const int sz = L->sz;
-#pragma omp parallel
-    {
-#pragma omp for schedule(static)
-        for (size_t q = 0; q < 3 * n; q++)
-            y[q] = r ? r[q] : 0.0f;
-        float fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
-        for (int col = 0; col < 3; col++) {
-#pragma omp for schedule(static)
-            for (int Z = col; Z < sz; Z += 3)
-                for (int d = 0; d < LAT_NDIR; d++) {
-                    int lo[3], hi[3];
-                    lat_dir_range(L, d, lo, hi);
-                    if (Z < lo[2] || Z > hi[2])
-                        continue;
-                    const long off = L->off[d];
-                    for (int Y = lo[1]; Y <= hi[1]; Y++) {
-                        const size_t i0 = lattice_node(L, lo[0], Y, Z);
-                        const float *g = G + LAT_HB * ((size_t)d * n + i0);
-                        const uint8_t *br = L->broken + (size_t)d * n + i0;
-                        const size_t j0 = (size_t)((long)i0 + off);
-                        const float *ui0 = u + i0, *ui1 = u + n + i0, *ui2 = u + 2 * n + i0;
-                        const float *uj0 = u + j0, *uj1 = u + n + j0, *uj2 = u + 2 * n + j0;
-                        float *yi0 = y + i0, *yi1 = y + n + i0, *yi2 = y + 2 * n + i0;
-                        float *yj0 = y + j0, *yj1 = y + n + j0, *yj2 = y + 2 * n + j0;
-                        const int m = hi[0] - lo[0] + 1;
-                        /* two passes: a vectorisable spring loop into row buffers, then
-                         * the two scatter loops (for d = x, y_j of spring t is y_i of t+1) */
-                        for (int t = 0; t < m; t++) {
-                            const float *gb = g + LAT_HB * t;
-                            float msk = (float)(1 - br[t]);
-                            float d0 = uj0[t] - ui0[t], d1 = uj1[t] - ui1[t], d2 = uj2[t] - ui2[t];
-                            float c1 = msk * gb[0], wd = msk * (gb[1] * d0 + gb[2] * d1 + gb[3] * d2);
-                            fx[t] = c1 * d0 + wd * gb[1];
-                            fy[t] = c1 * d1 + wd * gb[2];
-                            fz[t] = c1 * d2 + wd * gb[3];
-                        }
-                        /* y = r - G u: node i gets -(B(u_i - u_j)) = +f, node j gets -f */
-                        for (int t = 0; t < m; t++) {
-                            yi0[t] += fx[t];
-                            yi1[t] += fy[t];
-                            yi2[t] += fz[t];
-                        }
-                        for (int t = 0; t < m; t++) {
-                            yj0[t] -= fx[t];
-                            yj1[t] -= fy[t];
-                            yj2[t] -= fz[t];
-                        }
-                    }
+    const int sx = L->sx, sy = L->sy, sz = L->sz;
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < sz; Z++) {
+        const size_t pbase = lattice_node(L, 0, 0, Z), m = (size_t)sx * sy;
+        for (int c = 0; c < 3; c++) {
+            if (r)
+                memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m);
+            else
+                memset(y + c * n + pbase, 0, sizeof(float) * m);
+        }
+        int ok[18];
+        if (Z >= 2 && Z < sz - 2) {
+            for (int k = 0; k < 18; k++)
+                ok[k] = 1;
+            blk_run(L, G, u, y, pbase, 0, (int)m, ok);
+            continue;
+        }
+        for (int Y = 0; Y < sy; Y++) {
+            const size_t base = lattice_node(L, 0, Y, Z);
+            for (int k = 0; k < 18; k++) {
+                const int *o = LAT_DIR[k / 2], sg = k % 2 ? -1 : 1;
+                const int Yn = Y + sg * o[1], Zn = Z + sg * o[2];
+                ok[k] = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
+            }
+            blk_run(L, G, u, y, base, 1, sx - 1, ok);
+            int okx[18]; /* end columns: also the far node's X */
+            for (int e = 0; e < 2; e++) {
+                const int X = e ? sx - 1 : 0;
+                for (int k = 0; k < 18; k++) {
+                    const int Xn = X + (k % 2 ? -1 : 1) * LAT_DIR[k / 2][0];
+                    okx[k] = ok[k] && Xn >= 0 && Xn < sx;
                 }
+                blk_run(L, G, u, y, base, X, X + 1, okx);
+            }
         }
     }
     if (!r) { /* y = G u: flip the sign of the accumulated -G u */

@@ -126,8 +126,9 @@ static inline int supp1(int f, int cz, int out[2])
 
 static int offset_index(int ox, int oy, int oz) { return (ox + 1) + 3 * (oy + 1) + 9 * (oz + 1); }
 
-/* Row of the fine reference stiffness K0 at node (X,Y,Z): blocks per offset. */
-static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[3], double B[NB][BS])
+/* Row of the fine reference stiffness K0 at node (X,Y,Z): blocks per offset
+ * (intact = 1: as if no spring were broken). */
+static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[3], int intact, double B[NB][BS])
 {
     memset(B, 0, sizeof(double) * NB * BS);
     uint32_t mask = 1u << CENTRE;
@@ -141,7 +142,7 @@ static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[
                 continue;
             size_t j = (size_t)q[0] + (size_t)L->sx * (q[1] + (size_t)L->sy * q[2]);
             size_t slot = (size_t)d * L->n + (sg > 0 ? i : j);
-            if (L->broken[slot])
+            if (!intact && L->broken[slot])
                 continue;
             int oi = offset_index(sg * o[0], sg * o[1], sg * o[2]);
             for (int e = 0; e < BS; e++) {
@@ -189,8 +190,9 @@ static inline void geo_block(const mg_hier *h, size_t slot, double B[BS]);
 
 /* Smoother block of fine node i: the diagonal block of K0, the sum of k n0 n0^T
  * over its intact incident springs (fixed order); in geometry mode the sum of
- * their frozen Hessian blocks. */
-static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
+ * their frozen Hessian blocks. intact = 1 (reference mode): as if no spring were
+ * broken (the template build). */
+static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i, int intact)
 {
     int p[3];
     lvxyz(&h->lv[0], i, p);
@@ -205,7 +207,7 @@ static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
             if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
                 continue;
             size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
-            if (L->broken[slot])
+            if (!intact && L->broken[slot])
                 continue;
             double B[BS];
             const double *Bd = h->Kd[d];
@@ -218,7 +220,7 @@ static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i)
         }
     if (h->l1 != 0.0 && !h->geo) { /* l1-Jacobi needs the whole row (K0 only) */
         double B[NB][BS];
-        fine_row(h, L, p, B);
+        fine_row(h, L, p, intact, B);
         memcpy(row, B, sizeof row);
     }
     make_dinv(h, row, h->kscale, h->lv[0].Dinv + BS * i);
@@ -354,7 +356,7 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
                 uint32_t mask = 0x7ffffff;
                 int fp[3] = {fx, fy, fz};
                 if (l == 1)
-                    mask = fine_row(h, L, fp, Bloc);
+                    mask = fine_row(h, L, fp, 0, Bloc);
                 else {
                     const float *Bf = F->row[lvnode(F, fx, fy, fz)];
                     for (int q = 0; q < NB * BS; q++)
@@ -685,11 +687,11 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
             const double k = L->k[d], a = L->rest[d * sz + Z];
             for (int Y = 0; Y < sy; Y++)
                 for (int X = 0; X < sx; X++) {
-                    size_t i = lattice_node(L, X, Y, Z), slot = (size_t)d * n + i;
-                    float *g = h->G + GW * slot;
+                    size_t i = lattice_node(L, X, Y, Z);
+                    float *g = h->G + (GW * (size_t)d) * n + i; /* by component: g[c n] */
                     int qx = X + o[0], qy = Y + o[1], qz = Z + o[2];
                     if (qx < 0 || qx >= sx || qy < 0 || qy >= sy || qz < 0 || qz >= sz) {
-                        memset(g, 0, GW * sizeof(float));
+                        g[0] = g[n] = g[2 * n] = g[3 * n] = 0.0f;
                         continue;
                     }
                     const double *xi = L->x + 3 * i, *xj = L->x + 3 * (size_t)((long)i + L->off[d]);
@@ -704,17 +706,18 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
                         c1 = 0.0;
                     double c2 = sqrt((k - c1) / l2); /* k - c1 = k a/l >= 0 */
                     g[0] = (float)c1;
-                    g[1] = (float)(c2 * r0);
-                    g[2] = (float)(c2 * r1);
-                    g[3] = (float)(c2 * r2);
+                    g[n] = (float)(c2 * r0);
+                    g[2 * n] = (float)(c2 * r1);
+                    g[3 * n] = (float)(c2 * r2);
                 }
         }
 }
 
 static inline void geo_block(const mg_hier *h, size_t slot, double B[BS])
 {
-    const float *g = h->G + GW * slot;
-    const double c1 = g[0], w[3] = {g[1], g[2], g[3]};
+    const size_t n = h->lv[0].n, d = slot / n, i = slot % n;
+    const float *g = h->G + (GW * d) * n + i; /* by component (lattice_hess_blocks' layout) */
+    const double c1 = g[0], w[3] = {g[n], g[2 * n], g[3 * n]};
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++)
             B[3 * r + c] = (r == c ? c1 : 0.0) + w[r] * w[c];
@@ -787,7 +790,7 @@ static int full_build(mg_hier *h, const struct lattice *L)
     }
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < v0->n; i++)
-        level0_dinv(h, L, i);
+        level0_dinv(h, L, i, 0);
     for (int l = 1; l < h->nlev; l++) {
         mg_level *v = &h->lv[l];
 #pragma omp parallel for schedule(dynamic, 64)
@@ -859,9 +862,22 @@ static int template_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0], *v1 = &h->lv[1];
     size_t rep[TCLASSES];
-    class_reps(v1, rep);
+    /* level 0: the smoother blocks of the intact lattice, one per class */
+    class_reps(v0, rep);
+#pragma omp parallel for schedule(dynamic, 8)
     for (int c = 0; c < TCLASSES; c++)
-        if (rep[c] != SIZE_MAX) {
+        if (rep[c] != SIZE_MAX)
+            level0_dinv(h, L, rep[c], 1);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < v0->n; i++) {
+        size_t r = rep[row_class(v0, i)];
+        if (r != i)
+            memcpy(v0->Dinv + i * BS, v0->Dinv + r * BS, sizeof(float) * BS);
+    }
+    class_reps(v1, rep);
+#pragma omp parallel for schedule(dynamic, 8)
+    for (int c = 0; c < TCLASSES; c++)
+        if (rep[c] != SIZE_MAX) { /* each gather writes row rep[c] only */
             memset(h->M1 + rep[c] * NB * BS, 0, sizeof(float) * NB * BS);
             memset(h->M2 + rep[c] * NB * BS, 0, sizeof(float) * NB * BS);
             gather_row1(h, L, rep[c]);
@@ -874,12 +890,10 @@ static int template_build(mg_hier *h, const struct lattice *L)
             memcpy(h->M2 + I * NB * BS, h->M2 + r * NB * BS, sizeof(float) * NB * BS);
         }
     }
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < v0->n; i++)
-        level0_dinv(h, L, i);
     for (int l = 1; l < h->nlev; l++) {
         mg_level *v = &h->lv[l];
         class_reps(v, rep);
+#pragma omp parallel for schedule(dynamic, 8)
         for (int c = 0; c < TCLASSES; c++)
             if (rep[c] != SIZE_MAX)
                 build_row(h, L, l, rep[c]);
@@ -990,7 +1004,7 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
             }
         }
         for (size_t k = 0; k < v0->nlist; k++)
-            level0_dinv(h, L, v0->list[k]);
+            level0_dinv(h, L, v0->list[k], 0);
         for (int l = 1; l < h->nlev; l++) {
             mg_level *v = &h->lv[l];
             for (size_t k = 0; k < v->nlist; k++) {
