@@ -445,7 +445,7 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
 {
     const size_t n = L->n;
     const int sz = L->sz;
-    const double gn = L->exact_hessian ? 0.0 : 1.0;
+    const float gnf = L->exact_hessian ? 0.0f : 1.0f;
 #pragma omp parallel for schedule(static)
     for (int Z = 0; Z < sz; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {
@@ -453,7 +453,7 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
             lat_dir_range(L, d, lo, hi);
             if (Z < lo[2] || Z > hi[2])
                 continue;
-            const double kd = L->k[d], a = L->rest[d * sz + Z];
+            const float kf = (float)L->k[d], af = (float)L->rest[d * sz + Z];
             const long off = L->off[d];
             const int m = hi[0] - lo[0] + 1;
             for (int Y = lo[1]; Y <= hi[1]; Y++) {
@@ -462,15 +462,20 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
                                 *restrict g3 = g2 + n;
                 const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
                 for (int t = 0; t < m; t++) {
-                    const double r0 = xj[3 * t] - xi[3 * t], r1 = xj[3 * t + 1] - xi[3 * t + 1],
-                                 r2 = xj[3 * t + 2] - xi[3 * t + 2];
-                    double c1, c2;
-                    hess_scalars(kd, a, r0 * r0 + r1 * r1 + r2 * r2, gn, &c1, &c2);
-                    const double w = sqrt(c2); /* c2 = k a / l^3 (or k / l^2 clamped) >= 0 */
-                    g0[t] = (float)c1;
-                    g1[t] = (float)(w * r0);
-                    g2[t] = (float)(w * r1);
-                    g3[t] = (float)(w * r2);
+                    /* the spring vector in double (differences of positions ~N), the
+                     * rest in single precision: c1 = k(1 - a/l) keeps an absolute error
+                     * ~1e-7 k, far below what the inner CG's operator needs */
+                    const float r0 = (float)(xj[3 * t] - xi[3 * t]), r1 = (float)(xj[3 * t + 1] - xi[3 * t + 1]),
+                                r2 = (float)(xj[3 * t + 2] - xi[3 * t + 2]);
+                    const float l = sqrtf(r0 * r0 + r1 * r1 + r2 * r2);
+                    const float il = 1.0f / (l + (float)(l == 0.0f));
+                    float c = kf * (1.0f - af * il);
+                    c += gnf * (0.5f * (c + fabsf(c)) - c); /* Gauss-Newton: max(0, c) */
+                    const float w = sqrtf(kf - c) * il; /* sqrt((k - c1)/l^2); k - c1 = k a/l >= 0 */
+                    g0[t] = c;
+                    g1[t] = w * r0;
+                    g2[t] = w * r1;
+                    g3[t] = w * r2;
                 }
             }
         }
