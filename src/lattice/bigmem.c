@@ -1,5 +1,6 @@
-/* bigmem.c — 2 MB-aligned anonymous mappings with MADV_HUGEPAGE (Linux); the
- * mapping start and length sit in a header just below the returned pointer. */
+/* bigmem.c — 2 MB-aligned anonymous mappings with MADV_HUGEPAGE (Linux), committed
+ * at allocation; the mapping start and length sit in a header just below the
+ * returned pointer. */
 #define _DEFAULT_SOURCE
 #include "lattice/bigmem.h"
 
@@ -43,6 +44,11 @@ void *bigmem_alloc(size_t n)
 #if defined(MADV_HUGEPAGE) && !defined(BIGMEM_NO_HUGE)
     madvise((void *)a, n, MADV_HUGEPAGE); /* a hint: failure is harmless */
 #endif
+    /* commit the pages now (one write per 4 KB page, of the zero already there):
+     * the faults and the kernel's zeroing belong to the allocation, not to the
+     * first sweep of whatever solve comes next */
+    for (size_t o = 0; o < n; o += 4096)
+        ((volatile char *)a)[o] = 0;
     return (void *)a;
 }
 

@@ -6,7 +6,8 @@
 
 #include <stddef.h>
 
-/* Zeroed memory for n bytes (NULL on failure); release with bigmem_free. */
+/* Zeroed memory for n bytes, its pages committed (NULL on failure); release with
+ * bigmem_free. */
 void *bigmem_alloc(size_t n);
 void bigmem_free(void *p);
 

@@ -29,7 +29,7 @@ static double nt_now(void)
 #define NEWTON_KMAX 400    /* inner CG iteration cap */
 #define NEWTON_FLOOR 0.7   /* inner CG stops at NEWTON_FLOOR * tol_force at the latest */
 
-static int ensure(relax_solver *s, df_error *e)
+int newton_prepare(relax_solver *s, df_error *e)
 {
     if (!s->ndx && !(s->ndx = bigmem_alloc(s->n3 * sizeof(double))))
         return df_error_set(e, DF_EMEM, "relax: out of memory (Newton step)");
@@ -213,7 +213,7 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
     struct lattice *L = s->L;
     if (!is_full(R, L))
         return relax_cg_region(s, R, opt, st, e);
-    int rc = ensure(s, e);
+    int rc = newton_prepare(s, e);
     if (rc)
         return rc;
     double t0 = nt_now();
@@ -366,7 +366,7 @@ void newton_free(relax_solver *s)
 
 int relax_refresh_preconditioner(relax_solver *s, df_error *e)
 {
-    int rc = ensure(s, e);
+    int rc = newton_prepare(s, e);
     return rc ? rc : mg_rebuild_current(s->mg, s->L, e);
 }
 

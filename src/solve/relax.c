@@ -38,6 +38,13 @@ int relax_create(lattice *lat, relax_solver **out, df_error *e)
             return df_error_set(e, DF_EMEM, "relax: out of memory for %zu nodes", n3 / 3);
         }
     }
+    /* the Newton-multigrid workspace too: a solver object owns its memory from the
+     * start (the multigrid is built, for the current broken set, by the solves) */
+    int rc = newton_prepare(s, e);
+    if (rc) {
+        relax_free(s);
+        return rc;
+    }
     *out = s;
     return DF_OK;
 }

@@ -22,6 +22,9 @@ struct relax_solver {
 
 int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
 int relax_newton_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
+/* The FAST method's workspace (Newton vectors, Hessian blocks, multigrid storage):
+ * allocated once, by relax_create; idempotent. */
+int newton_prepare(relax_solver *s, df_error *e);
 void newton_free(relax_solver *s);
 int relax_stop_energy(double E_new, double E_old, double tol);
 
