@@ -866,3 +866,27 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
         }
     }
 }
+
+/* Node-by-node double vectors (a[3i + c], the solvers' layout) to single-precision
+ * vectors by component (f[c n + i], the inner CG's and the V-cycle's), and back. */
+void lattice_vec_to_comp(const lattice *L, const double *a, double scale, float *f)
+{
+    const size_t n = L->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        f[i] = (float)(scale * a[3 * i]);
+        f[n + i] = (float)(scale * a[3 * i + 1]);
+        f[2 * n + i] = (float)(scale * a[3 * i + 2]);
+    }
+}
+
+void lattice_vec_from_comp(const lattice *L, const float *f, double *a)
+{
+    const size_t n = L->n;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        a[3 * i] = f[i];
+        a[3 * i + 1] = f[n + i];
+        a[3 * i + 2] = f[2 * n + i];
+    }
+}

@@ -113,6 +113,9 @@ void lattice_set_exact_hessian(lattice *lat, int exact);
 size_t lattice_hess_block_floats(const lattice *lat);
 void lattice_hess_blocks(const lattice *lat, const double *x, float *G);
 void lattice_block_residual(const lattice *lat, const float *G, const float *r, const float *u, float *y);
+/* a (node by node, double) -> f = scale a (single precision, by component), and back */
+void lattice_vec_to_comp(const lattice *lat, const double *a, double scale, float *f);
+void lattice_vec_from_comp(const lattice *lat, const float *f, double *a);
 /* max |F_alpha| over the nodes of a box (allocates a scratch gradient). */
 double lattice_max_residual_box(const lattice *lat, const int lo[3], const int hi[3]);
 /* Signed force of every slot (9*n_nodes values; 0 for invalid or broken). */

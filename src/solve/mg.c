@@ -1253,36 +1253,12 @@ static void vcycle(mg_hier *h, const struct lattice *L, int l, const float *r, f
     }
 }
 
-/* Node-by-node double (the solver's layout) to the fine level's single-precision
- * by-component layout, and back. */
-static void to_fine(const mg_level *v, const double *a, float *f)
-{
-    const size_t n = v->n;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        f[i] = (float)a[3 * i];
-        f[n + i] = (float)a[3 * i + 1];
-        f[2 * n + i] = (float)a[3 * i + 2];
-    }
-}
-
-static void from_fine(const mg_level *v, const float *f, double *a)
-{
-    const size_t n = v->n;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        a[3 * i] = f[i];
-        a[3 * i + 1] = f[n + i];
-        a[3 * i + 2] = f[2 * n + i];
-    }
-}
-
 void mg_apply(mg_hier *h, const struct lattice *L, const double *r, double *z)
 {
     mg_level *v = &h->lv[0];
-    to_fine(v, r, v->r);
+    lattice_vec_to_comp(L, r, 1.0, v->r);
     vcycle(h, L, 0, v->r, v->z);
-    from_fine(v, v->z, z);
+    lattice_vec_from_comp(L, v->z, z);
 }
 
 void mg_apply_f(mg_hier *h, const struct lattice *L, const float *r, float *z) { vcycle(h, L, 0, r, z); }
@@ -1290,9 +1266,9 @@ void mg_apply_f(mg_hier *h, const struct lattice *L, const float *r, float *z) {
 void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double *y)
 {
     mg_level *v = &h->lv[0];
-    to_fine(v, u, v->r);
+    lattice_vec_to_comp(L, u, 1.0, v->r);
     apply_A(h, L, 0, v->r, v->t);
-    from_fine(v, v->t, y);
+    lattice_vec_from_comp(L, v->t, y);
 }
 
 int mg_levels(const mg_hier *h) { return h->nlev; }

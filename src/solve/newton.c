@@ -114,29 +114,6 @@ static void remove_rigid(const struct lattice *L, const double *x, double *dx)
  * the layout of lattice_block_residual and mg_apply_f); reductions per plane in
  * double, added in plane order (thread-count independent) ---- */
 
-/* f = -a (a: node by node, double) */
-static void neg_to_soa(const struct lattice *L, const double *a, float *f)
-{
-    const size_t n = L->n;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        f[i] = (float)-a[3 * i];
-        f[n + i] = (float)-a[3 * i + 1];
-        f[2 * n + i] = (float)-a[3 * i + 2];
-    }
-}
-
-static void from_soa(const struct lattice *L, const float *f, double *a)
-{
-    const size_t n = L->n;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        a[3 * i] = f[i];
-        a[3 * i + 1] = f[n + i];
-        a[3 * i + 2] = f[2 * n + i];
-    }
-}
-
 static double soa_dot(const struct lattice *L, const float *a, const float *b)
 {
     double part[LAT_MAXROW];
@@ -182,7 +159,7 @@ static double soa_step(const struct lattice *L, float alpha, const float *q, con
         float mx = 0.0f;
         for (size_t i = i0; i < i0 + plane; i++) {
             float f2 = r[i] * r[i] + r[n + i] * r[n + i] + r[2 * n + i] * r[2 * n + i];
-            mx = f2 > mx ? f2 : mx;
+            mx = (f2 > mx || f2 != f2) ? f2 : mx; /* a NaN sticks: the caller sees it */
         }
         part[Z] = mx;
     }
@@ -254,7 +231,7 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
         t0 = nt_now();
         lattice_hess_blocks(L, x, s->hblk);
         s->prof[2] += nt_now() - t0;
-        neg_to_soa(L, g, r);
+        lattice_vec_to_comp(L, g, -1.0, r);
         memset(dxf, 0, sizeof(float) * s->n3);
         t0 = nt_now();
         mg_apply_f(s->mg, L, r, z);
@@ -287,7 +264,7 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
             soa_xpby(L, z, (float)(rz_new / rz), q);
             rz = rz_new;
         }
-        from_soa(L, dxf, dx);
+        lattice_vec_from_comp(L, dxf, dx);
         remove_rigid(L, x, dx);
         double gp = region_dot(R, g, dx);
         int ok = 0;
