@@ -35,11 +35,11 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
     if (sx < 2 || sy < 2 || sz < 2 || sx > LAT_MAXROW || sy > LAT_MAXROW || sz > LAT_MAXROW)
         return df_error_set(e, DF_EINPUT, "lattice: N_x, N_y, N_z must be in [1, %d] (got %d, %d, %d)", LAT_MAXROW - 1,
                             sx - 1, sy - 1, sz - 1);
-    /* Refuse up front what cannot fit: the pages are mapped lazily, so an oversized
-     * lattice would otherwise be killed by the OOM killer mid-run, not fail cleanly.
-     * ~800 bytes per node for lattice + solver + multigrid + fracture caches
-     * (measured: 778 MB at 100^3 for the solver alone; docs/mechanics.md). */
-    double need = 800.0 * (double)sx * (double)sy * (double)sz;
+    /* Refuse up front what cannot fit, with a clear message instead of the OOM
+     * killer mid-run. ~1800 bytes per node for a run (measured 2026-12-15: maximum
+     * RSS 219 MB of the 50^3 run with fracture caches and checkpoints, 1650 B/node;
+     * the solver alone 913 MB at 100^3, 886 B/node; docs/mechanics.md). */
+    double need = 1800.0 * (double)sx * (double)sy * (double)sz;
     long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     if (pages > 0 && page > 0 && need > 0.9 * (double)pages * (double)page)
         return df_error_set(e, DF_EINPUT, "lattice: %d x %d x %d cells need about %.1f GB, this machine has %.1f GB",

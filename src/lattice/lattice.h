@@ -103,12 +103,12 @@ void lattice_hess_vec(const lattice *lat, const double *x, const double *v, doub
 void lattice_set_exact_hessian(lattice *lat, int exact);
 /* The same operator frozen at positions x as one symmetric block per slot,
  * B = c1 I + w w^T with c1 = k(1 - a/l) (clamped as above) and w = sqrt(k a/l^3) r
- * (LAT_HB = 4 floats per slot stored by component, G[(LAT_HB d + c) n + i] for slot
- * (d, i); lattice_hess_block_floats(lat) in all), and its
- * product on single-precision vectors stored by component (u[c*n + i]):
- * y = r - H u, or y = H u for r = NULL (broken springs masked). For the many
- * products of one Newton step's inner CG: a Krylov operator, not a gradient, so
- * single precision is enough, and no square root or division per product. */
+ * (LAT_HB = 4 floats per slot, stored by component: G[(LAT_HB d + c) n + i] for
+ * slot (d, i); lattice_hess_block_floats(lat) in all), and its product on
+ * single-precision vectors stored by component (u[c*n + i]): y = r - H u, or
+ * y = H u for r = NULL (broken springs masked). For the many products of one
+ * Newton step's inner CG: a Krylov operator, not a gradient, so single precision
+ * is enough, and no square root or division per product. */
 #define LAT_HB 4
 size_t lattice_hess_block_floats(const lattice *lat);
 void lattice_hess_blocks(const lattice *lat, const double *x, float *G);

@@ -12,7 +12,7 @@ struct relax_solver {
     struct lattice *L;
     size_t n3;
     double *g, *gt, *d, *x0;         /* CG work vectors (3n) */
-    float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (3n, by component), lazily allocated */
+    float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (3n, by component; newton_prepare) */
     double *ndx;                     /* the Newton step (3n, node by node) */
     float *hblk;                     /* Hessian blocks frozen per Newton step (lattice_hess_blocks) */
     struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
