@@ -15,17 +15,8 @@ const int LAT_DIR[LAT_NDIR][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1
 /* alive = valid and not broken, from the broken flags */
 static void set_alive(lattice *L)
 {
-    for (int d = 0; d < LAT_NDIR; d++) {
-        int lo[3], hi[3];
-        lat_dir_range(L, d, lo, hi);
-        for (int Z = 0; Z < L->sz; Z++)
-            for (int Y = 0; Y < L->sy; Y++)
-                for (int X = 0; X < L->sx; X++) {
-                    size_t s = (size_t)d * L->n + lattice_node(L, X, Y, Z);
-                    int valid = X >= lo[0] && X <= hi[0] && Y >= lo[1] && Y <= hi[1] && Z >= lo[2] && Z <= hi[2];
-                    L->alive[s] = (uint8_t)(valid && !L->broken[s]);
-                }
-    }
+    for (size_t s = 0; s < lattice_n_slots(L); s++)
+        L->alive[s] = (uint8_t)(lattice_slot_valid(L, s) && !L->broken[s]);
 }
 
 int lattice_create(const df_params *p, lattice **out, df_error *e)
@@ -483,15 +474,15 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
 
 /* One term of the block product for the m nodes of a run: the spring whose block is
  * g0..g3 (c1, w) and whose other end is at offset off, masked by al:
- * y += B (u_other - u_self). A separate function with restrict-qualified rows so
+ * y += sgn B (u_other - u_self). A separate function with restrict-qualified rows so
  * that the loop vectorises. */
-static void blk_term(int m, float *restrict y0, float *restrict y1, float *restrict y2,
+static void blk_term(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                      const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
                      const float *restrict g0, const float *restrict g1, const float *restrict g2,
                      const float *restrict g3, const uint8_t *restrict al)
 {
     for (int X = 0; X < m; X++) {
-        const float msk = (float)al[X];
+        const float msk = sgn * (float)al[X];
         const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
         const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
         y0[X] += c1 * d0 + wd * g1[X];
@@ -502,8 +493,8 @@ static void blk_term(int m, float *restrict y0, float *restrict y1, float *restr
 
 /* The 18 terms (9 directions, either end) of the nodes x0 <= X < x1 of the run that
  * starts at node base; ok[k] = 0 drops term k (its far row is outside the lattice) */
-static void blk_run(const lattice *L, const float *G, const float *u, float *y, size_t base, int x0, int x1,
-                    const int ok[18])
+static void blk_run(const lattice *L, const float *G, const float *u, float *y, float sgn, size_t base, int x0,
+                    int x1, const int ok[18])
 {
     const size_t n = L->n, b0 = base + (size_t)x0;
     for (int k = 0; k < 18; k++) {
@@ -514,7 +505,7 @@ static void blk_run(const lattice *L, const float *G, const float *u, float *y, 
         /* the spring's start node (inside the arrays for every term that is not dropped) */
         const size_t slot = k % 2 ? (size_t)((long)b0 + off) : b0;
         const float *g = G + (LAT_HB * (size_t)d) * n + slot;
-        blk_term(x1 - x0, y + b0, y + n + b0, y + 2 * n + b0, u + b0, u + n + b0, u + 2 * n + b0, off, g, g + n,
+        blk_term(x1 - x0, sgn, y + b0, y + n + b0, y + 2 * n + b0, u + b0, u + n + b0, u + 2 * n + b0, off, g, g + n,
                  g + 2 * n, g + 3 * n, L->alive + (size_t)d * n + slot);
     }
 }
@@ -530,6 +521,8 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
 {
     const size_t n = L->n;
     const int sx = L->sx, sy = L->sy, sz = L->sz;
+    /* y = G u: every term with the opposite sign (exact), as the K0 kernel does */
+    const float sgn = r ? 1.0f : -1.0f;
 #pragma omp parallel for schedule(static)
     for (int Z = 0; Z < sz; Z++) {
         const size_t pbase = lattice_node(L, 0, 0, Z), m = (size_t)sx * sy;
@@ -543,7 +536,7 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
         if (Z >= 2 && Z < sz - 2) {
             for (int k = 0; k < 18; k++)
                 ok[k] = 1;
-            blk_run(L, G, u, y, pbase, 0, (int)m, ok);
+            blk_run(L, G, u, y, sgn, pbase, 0, (int)m, ok);
             continue;
         }
         for (int Y = 0; Y < sy; Y++) {
@@ -553,7 +546,7 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                 const int Yn = Y + sg * o[1], Zn = Z + sg * o[2];
                 ok[k] = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
             }
-            blk_run(L, G, u, y, base, 1, sx - 1, ok);
+            blk_run(L, G, u, y, sgn, base, 1, sx - 1, ok);
             int okx[18]; /* end columns: also the far node's X */
             for (int e = 0; e < 2; e++) {
                 const int X = e ? sx - 1 : 0;
@@ -561,14 +554,9 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                     const int Xn = X + (k % 2 ? -1 : 1) * LAT_DIR[k / 2][0];
                     okx[k] = ok[k] && Xn >= 0 && Xn < sx;
                 }
-                blk_run(L, G, u, y, base, X, X + 1, okx);
+                blk_run(L, G, u, y, sgn, base, X, X + 1, okx);
             }
         }
-    }
-    if (!r) { /* y = G u: flip the sign of the accumulated -G u */
-#pragma omp parallel for schedule(static)
-        for (size_t q = 0; q < 3 * n; q++)
-            y[q] = -y[q];
     }
 }
 
