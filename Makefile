@@ -6,7 +6,12 @@
 # CC=clang works too; MPI is used through the C bindings (libopenmpi-dev).
 CC      ?= gcc
 BUILD   ?= build
-OPT     ?= -O3 -march=x86-64-v2
+# 256-bit vectors where the build machine has AVX2, but no -mfma: contraction into
+# FMA would change the rounding; elementwise loops (the only ones gcc vectorises
+# without -ffast-math) give the same bits at any vector width, so an AVX2 build and
+# an SSE build produce identical runs (bench/RESULTS.md, 2026-12-15). AVX2=0 opts out.
+AVX2    ?= $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo 1 || echo 0)
+OPT     ?= -O3 -march=x86-64-v2 $(if $(filter 1,$(AVX2)),-mavx2)
 CFLAGS  ?= $(OPT) -g
 MPI_INC := -I/usr/lib/x86_64-linux-gnu/openmpi/include -I/usr/lib/x86_64-linux-gnu/openmpi/include/openmpi
 HDF5_INC := -I/usr/include/hdf5/serial
