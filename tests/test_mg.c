@@ -4,7 +4,8 @@
  * its fine level is the Gauss-Newton Hessian at the rebuild positions, breaks and
  * restores are followed incrementally as a fresh rebuild would be, the V-cycle is
  * the same for any thread count, and the equilibrium does not depend on which
- * preconditioner found it. */
+ * preconditioner found it; every coarse level's stored stencil applied to a vector
+ * equals its Galerkin definition P^T A_{l-1} P (both modes, cracked). */
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,6 +40,36 @@ static double max_diff(const double *a, const double *b, size_t n)
     for (size_t i = 0; i < n; i++)
         m = fmax(m, fabs(a[i] - b[i]));
     return m;
+}
+
+/* 6. y = A_l x by the stored stencils against P^T A_{l-1} P x by the transfer
+ *    operators, every coarse level; they agree to single-precision rounding (the
+ *    stencils are stored in float), and a wrong stencil entry or a wrong fold of the
+ *    vectorised interior row would differ by O(1) */
+static void galerkin_check(mg_hier *h, const lattice *L, const char *label)
+{
+    const size_t n3 = 3 * lattice_n_nodes(L);
+    float *x = malloc(n3 * sizeof(float)), *ya = malloc(n3 * sizeof(float)), *yb = malloc(n3 * sizeof(float));
+    double *t = malloc(n3 * sizeof(double));
+    fill(t, n3, 11);
+    for (size_t i = 0; i < n3; i++)
+        x[i] = (float)t[i];
+    for (int l = 1; l < mg_levels(h); l++) {
+        memset(ya, 0, n3 * sizeof(float));
+        memset(yb, 0, n3 * sizeof(float));
+        CHECK(mg_level_apply(h, L, l, 0, x, ya) == 0 && mg_level_apply(h, L, l, 1, x, yb) == 0, "level %d", l);
+        double m = 0, d = 0;
+        for (size_t i = 0; i < n3; i++) {
+            m = fmax(m, fabs(yb[i]));
+            d = fmax(d, fabs((double)ya[i] - yb[i]));
+        }
+        CHECK(m > 0 && d <= 1e-5 * m, "%s, level %d: A_l x vs P^T A_{l-1} P x, max diff %.3g of %.3g", label, l, d, m);
+        if (l == 1)
+            printf("%s: level 1 stencil vs Galerkin product %.3g (relative max)\n", label, d / m);
+    }
+    CHECK(mg_level_apply(h, L, 0, 0, x, ya) == -1 && mg_level_apply(h, L, mg_levels(h), 0, x, ya) == -1,
+          "levels outside 1..nlev-1 are refused");
+    free(x), free(ya), free(yb), free(t);
 }
 
 /* a deformed, cracked state: sigmoid theta relaxed with a slit of broken springs */
@@ -142,6 +173,7 @@ int main(void)
     printf("fine level vs Hessian at the deformed, cracked state: K0 %.3g, current %.3g (relative max)\n", dk0, dgeo);
     CHECK(dgeo < 2e-6, "geometry-mode fine level = Hessian (%.3g)", dgeo);
     CHECK(dk0 > 1e-3, "K0 differs from the deformed-state Hessian (%.3g): the test state is deformed", dk0);
+    galerkin_check(g, L, "geometry mode, cracked 9x8x10");
 
     /* 2. breaks and restores, followed incrementally, = a fresh rebuild at the same
      *    positions (the blocks are those of the rebuild: positions unchanged here) */
@@ -215,5 +247,18 @@ int main(void)
     relax_free(s);
     lattice_free(L);
     template_vs_full();
+    /* 6. reference mode on a lattice with interior nodes on two coarse levels */
+    {
+        lattice *B = fixture_lattice(16, 16, 21);
+        for (size_t sid = 5; sid < lattice_n_slots(B); sid += 97)
+            if (lattice_slot_valid(B, sid))
+                lattice_break(B, sid);
+        mg_hier *hb;
+        CHECK(mg_create(B, &hb, &e) == DF_OK && mg_update(hb, B, &e) == DF_OK, "%s", e.msg);
+        CHECK(mg_levels(hb) >= 3, "16x16x21 has two coarse levels with interior rows (%d levels)", mg_levels(hb));
+        galerkin_check(hb, B, "reference mode, 16x16x21 with broken springs");
+        mg_free(hb);
+        lattice_free(B);
+    }
     CHECK_DONE("test_mg");
 }

@@ -1029,6 +1029,50 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
     return DF_OK;
 }
 
+/* One interior row of a coarse level: y_I = sum over the 27 neighbours J of A_IJ x_J.
+ * For each (oz, oy) the three blocks of ox = -1, 0, 1 are 27 contiguous floats and the
+ * three neighbours' x are 9 contiguous floats, so the 27 products are 3 vectors of 8
+ * (+ 3 scalars) against x permuted to match, summed in float and folded to the three
+ * rows at the end. GCC vector extensions: elementwise, so the same bits at any vector
+ * width; 4-5x fewer instructions than the scalar double accumulation it replaced
+ * (bench/RESULTS.md, 2026-12-15; a preconditioner: the Newton gradients stay double). */
+typedef float mg_v8 __attribute__((vector_size(32)));
+typedef int mg_i8 __attribute__((vector_size(32)));
+
+static inline mg_v8 mg_load8(const float *p)
+{
+    mg_v8 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static void interior_row(const float *A, const float *xb, size_t sx, size_t sxy, float out[3])
+{
+    /* entry k of the 27 is block ox = k / 9, row r = (k % 9) / 3, column c = k % 3,
+     * multiplying x[3 ox + c] of the 9 */
+    const mg_i8 m0 = {0, 1, 2, 0, 1, 2, 0, 1};     /* k = 0..7 */
+    const mg_i8 m1 = {2, 3, 4, 5, 3, 4, 5, 3};     /* k = 8..15 */
+    const mg_i8 m2 = {4, 5, 6, 7, 15, 6, 7, 15};   /* k = 16..23 (15: x[8] from the second load) */
+    mg_v8 a0 = {0}, a1 = {0}, a2 = {0};
+    float s0 = 0, s1 = 0, s2 = 0;
+    for (int oz = 0; oz < 3; oz++)
+        for (int oy = 0; oy < 3; oy++) {
+            const float *xv = xb + 3 * ((size_t)oy * sx + (size_t)oz * sxy);
+            const float *B = A + (9 * oz + 3 * oy) * BS;
+            const mg_v8 lo = mg_load8(xv), hi = mg_load8(xv + 1);
+            a0 += mg_load8(B) * __builtin_shuffle(lo, m0);
+            a1 += mg_load8(B + 8) * __builtin_shuffle(lo, m1);
+            a2 += mg_load8(B + 16) * __builtin_shuffle(lo, hi, m2);
+            s0 += B[24] * xv[6];
+            s1 += B[25] * xv[7];
+            s2 += B[26] * xv[8];
+        }
+    /* fold: rows of a0 lanes 0-2 / 3-5 / 6-7, a1 lanes 1-3 / 4-6 / 0,7, a2 lanes 2-4 / 5-7 / 0,1 */
+    out[0] = (a0[0] + a0[1] + a0[2]) + (a1[1] + a1[2] + a1[3]) + (a2[2] + a2[3] + a2[4]);
+    out[1] = (a0[3] + a0[4] + a0[5]) + (a1[4] + a1[5] + a1[6]) + (a2[5] + a2[6] + a2[7]);
+    out[2] = (a0[6] + a0[7] + a1[0]) + (a1[7] + a2[0] + a2[1]) + (s0 + s1 + s2);
+}
+
 /* y = A_l x */
 static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, float *y)
 {
@@ -1048,25 +1092,13 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
             for (int X = 0; X < sx; X++) {
                 size_t I = lvnode(v, X, Y, Z);
                 const float *A = v->row[I];
-                double a0 = 0, a1 = 0, a2 = 0;
                 if (X > 0 && X < sx - 1 && Y > 0 && Y < sy - 1 && Z > 0 && Z < sz - 1) {
                     /* interior: all 27 neighbours, no checks */
-                    const float *xb = x + 3 * (I - 1 - (size_t)sx - (size_t)sx * sy);
-                    for (int oz = 0; oz < 3; oz++)
-                        for (int oy = 0; oy < 3; oy++) {
-                            const float *xv = xb + 3 * ((size_t)oy * sx + (size_t)oz * sx * sy);
-                            const float *B = A + (9 * oz + 3 * oy) * BS;
-                            for (int ox = 0; ox < 3; ox++, B += BS, xv += 3) {
-                                a0 += B[0] * xv[0] + B[1] * xv[1] + B[2] * xv[2];
-                                a1 += B[3] * xv[0] + B[4] * xv[1] + B[5] * xv[2];
-                                a2 += B[6] * xv[0] + B[7] * xv[1] + B[8] * xv[2];
-                            }
-                        }
-                    y[3 * I] = a0;
-                    y[3 * I + 1] = a1;
-                    y[3 * I + 2] = a2;
+                    interior_row(A, x + 3 * (I - 1 - (size_t)sx - (size_t)sx * sy), (size_t)sx, (size_t)sx * sy,
+                                 y + 3 * I);
                     continue;
                 }
+                double a0 = 0, a1 = 0, a2 = 0;
                 for (int oz = -1; oz <= 1; oz++) {
                     if (Z + oz < 0 || Z + oz >= sz)
                         continue;
@@ -1269,6 +1301,31 @@ void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double 
     lattice_vec_to_comp(L, u, 1.0, v->r);
     apply_A(h, L, 0, v->r, v->t);
     lattice_vec_from_comp(L, v->t, y);
+}
+
+/* the coarse level's operator and its Galerkin definition P^T A_{l-1} P applied to
+ * the same vector: a check of the stored stencils and of apply_A (tests) */
+int mg_level_apply(mg_hier *h, const struct lattice *L, int l, int galerkin, const float *x, float *y)
+{
+    if (l < 1 || l >= h->nlev)
+        return -1;
+    if (!galerkin) {
+        apply_A(h, L, l, x, y);
+        return 0;
+    }
+    const size_t nf = 3 * h->lv[l - 1].n;
+    float *zf = calloc(nf, sizeof(float)), *tf = malloc(nf * sizeof(float));
+    if (!zf || !tf) {
+        free(zf);
+        free(tf);
+        return -1;
+    }
+    prolong_add(h, l - 1, x, zf);
+    apply_A(h, L, l - 1, zf, tf);
+    restrict_(h, l - 1, tf, y);
+    free(zf);
+    free(tf);
+    return 0;
 }
 
 int mg_levels(const mg_hier *h) { return h->nlev; }

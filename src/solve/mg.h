@@ -40,6 +40,10 @@ void mg_apply_f(mg_hier *h, const struct lattice *L, const float *r, float *z);
 /* Diagnostics. y = A_0 u, the fine-level operator (K0, or the frozen Hessian in
  * geometry mode) in single precision. */
 void mg_fine_apply(mg_hier *h, const struct lattice *L, const double *u, double *y);
+/* Diagnostics. Level l >= 1 (vectors node by node, 3 floats per node): y = A_l x,
+ * or with galerkin = 1 y = P^T A_{l-1} P x by the transfer operators; -1 if l is
+ * not a coarse level or memory runs out. */
+int mg_level_apply(mg_hier *h, const struct lattice *L, int l, int galerkin, const float *x, float *y);
 int mg_levels(const mg_hier *h);
 size_t mg_bytes(const mg_hier *h);
 long mg_rows_rebuilt(const mg_hier *h);
