@@ -1033,36 +1033,36 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
  * For each (oz, oy) the three blocks of ox = -1, 0, 1 are 27 contiguous floats and the
  * three neighbours' x are 9 contiguous floats, so the 27 products are 3 vectors of 8
  * (+ 3 scalars) against x permuted to match, summed in float and folded to the three
- * rows at the end. GCC vector extensions: elementwise, so the same bits at any vector
- * width; 4-5x fewer instructions than the scalar double accumulation it replaced
- * (bench/RESULTS.md, 2026-12-15; a preconditioner: the Newton gradients stay double). */
+ * rows at the end. Vector extensions (gcc >= 12 and clang: __builtin_shufflevector) are
+ * elementwise, so the same bits at any vector width; 4-5x fewer instructions than the
+ * scalar double accumulation it replaced (docs/mechanics.md, 2026-12-15; a
+ * preconditioner: the Newton gradients stay double). */
 typedef float mg_v8 __attribute__((vector_size(32)));
-typedef int mg_i8 __attribute__((vector_size(32)));
 
-static inline mg_v8 mg_load8(const float *p)
-{
-    mg_v8 v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
+/* unaligned load of 8 floats (a macro: a function returning a 32-byte vector would
+ * change the ABI in builds without AVX, -Wpsabi) */
+#define MG_LD8(v, p) memcpy(&(v), (p), sizeof(mg_v8))
 
 static void interior_row(const float *A, const float *xb, size_t sx, size_t sxy, float out[3])
 {
     /* entry k of the 27 is block ox = k / 9, row r = (k % 9) / 3, column c = k % 3,
      * multiplying x[3 ox + c] of the 9 */
-    const mg_i8 m0 = {0, 1, 2, 0, 1, 2, 0, 1};     /* k = 0..7 */
-    const mg_i8 m1 = {2, 3, 4, 5, 3, 4, 5, 3};     /* k = 8..15 */
-    const mg_i8 m2 = {4, 5, 6, 7, 15, 6, 7, 15};   /* k = 16..23 (15: x[8] from the second load) */
     mg_v8 a0 = {0}, a1 = {0}, a2 = {0};
     float s0 = 0, s1 = 0, s2 = 0;
     for (int oz = 0; oz < 3; oz++)
         for (int oy = 0; oy < 3; oy++) {
             const float *xv = xb + 3 * ((size_t)oy * sx + (size_t)oz * sxy);
             const float *B = A + (9 * oz + 3 * oy) * BS;
-            const mg_v8 lo = mg_load8(xv), hi = mg_load8(xv + 1);
-            a0 += mg_load8(B) * __builtin_shuffle(lo, m0);
-            a1 += mg_load8(B + 8) * __builtin_shuffle(lo, m1);
-            a2 += mg_load8(B + 16) * __builtin_shuffle(lo, hi, m2);
+            mg_v8 lo, hi, b0, b1, b2;
+            MG_LD8(lo, xv);
+            MG_LD8(hi, xv + 1);
+            MG_LD8(b0, B);
+            MG_LD8(b1, B + 8);
+            MG_LD8(b2, B + 16);
+            /* k = 0..7, 8..15, 16..23 (index 15: x[8], the last of the second load) */
+            a0 += b0 * __builtin_shufflevector(lo, lo, 0, 1, 2, 0, 1, 2, 0, 1);
+            a1 += b1 * __builtin_shufflevector(lo, lo, 2, 3, 4, 5, 3, 4, 5, 3);
+            a2 += b2 * __builtin_shufflevector(lo, hi, 4, 5, 6, 7, 15, 6, 7, 15);
             s0 += B[24] * xv[6];
             s1 += B[25] * xv[7];
             s2 += B[26] * xv[8];
