@@ -14,18 +14,6 @@
 
 static double now(void) { return omp_get_wtime(); }
 
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *t, int n)
-{
-    qsort(t, (size_t)n, sizeof *t, cmp_d);
-    return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-}
-
 int main(int argc, char **argv)
 {
     int reps = bench_args(argc, argv, "bench_floor", 20);
@@ -48,7 +36,7 @@ int main(int argc, char **argv)
     double *g = malloc(24 * n), *t[5];
     for (int k = 0; k < 5; k++)
         t[k] = malloc(sizeof(double) * (size_t)reps);
-    if (!G || !u || !y || !z || !g) {
+    if (!G || !u || !y || !z || !g || !t[0] || !t[1] || !t[2] || !t[3] || !t[4]) {
         fprintf(stderr, "out of memory\n");
         return 2;
     }
@@ -75,7 +63,7 @@ int main(int argc, char **argv)
     }
     double m[5];
     for (int k = 0; k < 5; k++)
-        m[k] = median(t[k], reps);
+        m[k] = bench_median(t[k], reps);
     m[4] = fmax(0.0, m[4] - m[0]); /* the refresh alone */
     const char *name[5] = {"gradient (double)", "Hessian blocks", "block product (float)", "V-cycle (float)",
                            "cache refresh"};

@@ -16,18 +16,6 @@
 
 #include "bench_state.h"
 
-static int cmp_dbl(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_dbl);
-    return n ? (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2])) : 0.0;
-}
-
 int main(int argc, char **argv)
 {
     int sites = bench_args(argc, argv, "bench_mg_cracks", 8);
@@ -112,8 +100,8 @@ int main(int argc, char **argv)
             memcpy(lattice_positions(L), P0, 3 * nn * sizeof(double));
             lattice_set_broken_flags(L, B0, ns);
         }
-        med_inner[mode] = median(inner, got);
-        med_secs[mode] = median(secs, got);
+        med_inner[mode] = bench_median(inner, got);
+        med_secs[mode] = bench_median(secs, got);
         printf("median over %d sites: %.1f inner PCG iterations, %.3f s per global solve\n", got, med_inner[mode],
                med_secs[mode]);
     }

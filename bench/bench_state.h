@@ -1,6 +1,7 @@
 /* bench_state.h — shared by the benches that start from a run's checkpoint
- * (bench_break, bench_mg_cracks): their command line, and the run state rebuilt
- * from RUN_DIR/checkpoint.h5 (bench_state_load / bench_state_free). Exits with
+ * (bench_break, bench_mg_cracks, bench_floor): their command line, a median, and
+ * the run state rebuilt from RUN_DIR/checkpoint.h5 (bench_state_load /
+ * bench_state_free). Exits with
  * the error message if anything fails: these are tools, not library code. */
 #ifndef DF_BENCH_STATE_H
 #define DF_BENCH_STATE_H
@@ -34,6 +35,19 @@ static inline int bench_args(int argc, char **argv, const char *name, int def)
         omp_set_num_threads(atoi(argv[3]));
 #endif
     return sites;
+}
+
+/* median of v[0..n) (sorts v in place; 0 for n = 0), for the benches' repeats */
+static inline int bench_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static inline double bench_median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, bench_cmp_double);
+    return n ? (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2])) : 0.0;
 }
 
 /* A run's state rebuilt from its checkpoint: the checkpoint data, its parameters
