@@ -21,6 +21,9 @@ void cli_usage(FILE *f)
             "  dryfrac polygons DIR [--t-h T] [--min-nodes M] [--half-thickness H]   (cross-section cells)\n"
             "  dryfrac ensemble [-c FILE] [-s KEY=VALUE]... --seeds 1-7 [--sweep KEY=V1,...] [--jobs N] -o DIR\n"
             "                   (under mpirun: one member per rank, dynamic assignment)\n"
+            "  dryfrac compare  DIR_A DIR_B [--alpha-zmin CM] [--alpha-zmax CM] [--min-nodes M]\n"
+            "                   (two ensembles of finished runs, metric by metric: TSV on stdout;\n"
+            "                   dryfrac compare --help for the metrics)\n"
             "  dryfrac --help | --version\n\n"
             "options:\n"
             "  -c FILE        INI config file ([section] / key = value; keys below)\n"
@@ -36,8 +39,8 @@ void cli_usage(FILE *f)
             "keys (default, meaning; units as in the paper's Table I):\n",
             DF_VERSION);
     params_print_help(f);
-    fprintf(f, "\nexit status: 0 success, 2 bad input (nothing written), 3 I/O error, 4 numerical failure,\n"
-               "6 interrupted (checkpoint written; continue with dryfrac resume DIR)\n");
+    fprintf(f, "\nexit status: 0 success, 1 compare: the ensembles differ, 2 bad input (nothing written),\n"
+               "3 I/O error, 4 numerical failure, 6 interrupted (checkpoint written; continue with dryfrac resume DIR)\n");
 }
 
 int cli_report(const df_error *e)

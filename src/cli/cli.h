@@ -58,5 +58,6 @@ int cmd_resume(int argc, char **argv);
 int cmd_figures(int argc, char **argv);
 int cmd_ensemble(int argc, char **argv);
 int cmd_polygons(int argc, char **argv);
+int cmd_compare(int argc, char **argv);
 
 #endif

@@ -12,6 +12,7 @@ typedef struct command {
 static const command COMMANDS[] = {
     {"water", cmd_water}, {"relax", cmd_relax},     {"run", cmd_run},
     {"resume", cmd_resume}, {"figures", cmd_figures}, {"ensemble", cmd_ensemble}, {"polygons", cmd_polygons},
+    {"compare", cmd_compare},
 };
 
 int main(int argc, char **argv)
@@ -31,7 +32,7 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < sizeof COMMANDS / sizeof COMMANDS[0]; i++)
         if (!strcmp(argv[1], COMMANDS[i].name))
             return COMMANDS[i].fn(argc - 2, argv + 2);
-    fprintf(stderr, "dryfrac: error: unknown command '%s'; commands are water, relax, run, resume, figures, ensemble, polygons (see dryfrac --help)\n",
+    fprintf(stderr, "dryfrac: error: unknown command '%s'; commands are water, relax, run, resume, figures, ensemble, polygons, compare (see dryfrac --help)\n",
             argv[1]);
     return 2;
 }
