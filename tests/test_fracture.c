@@ -1,7 +1,10 @@
 /* test_fracture.c — the breaking rule and cascade (Sec. II.D steps 3-5): priority
  * structure = brute-force argmax (ties lowest id), caches = fresh forces after a
  * cascade, invariants (no spring over F_c, broken springs carry no force, energy
- * drops at each break), fast decisions = exact decisions, tension vs magnitude. */
+ * drops at each break), certified decisions = exact decisions, fast decisions
+ * right to their stated bound (verified against exact solves) with the invariant
+ * "at a tol_force equilibrium no spring exceeds F_c (1 + tol_decision)", tension
+ * vs magnitude. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -119,10 +122,12 @@ static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec
     CHECK(frac_cascade(f, record, r, &nb, &e) == DF_OK, "cascade: %s", e.msg);
     const frac_stats *st = frac_get_stats(f);
     CHECK(nb == r->n && nb == st->breaks, "break counts %ld %d %ld", nb, r->n, st->breaks);
-    /* after the cascade: no spring exceeds F_c, equilibrium to tol_force */
+    /* after the cascade: no spring exceeds F_c (by the forces the decision read),
+     * equilibrium to tol_force (certified, exact) */
     sb = brute_top(L, bm == BREAK_MAGNITUDE, &mb);
     CHECK(mb <= p.elastic.F_c, "after the cascade spring %zu carries %.6g F_c", sb, mb / p.elastic.F_c);
-    CHECK(lattice_max_residual(L) <= p.elastic.tol_force, "residual %.3g", lattice_max_residual(L));
+    if (mode != RELAX_FAST)
+        CHECK(lattice_max_residual(L) <= p.elastic.tol_force, "residual %.3g", lattice_max_residual(L));
     /* caches equal a fresh evaluation */
     CHECK(cache_deviation(f, L) == 0.0, "cached forces deviate by %.3g", cache_deviation(f, L));
     sc = frac_top(f, &mc);
@@ -139,16 +144,35 @@ static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec
     /* energy after each break + re-equilibration below the energy before */
     CHECK(st->energy_checks == nb && st->energy_violations == 0, "energy checks %ld violations %ld", st->energy_checks,
           st->energy_violations);
-    if (verify) {
+    if (verify && mode == RELAX_FAST) {
+        CHECK(st->verify_checks >= nb, "verify checks %ld of %ld", st->verify_checks, nb);
+        CHECK(st->verify_tol_viol == 0, "fast decisions wrong beyond tol_decision: %ld of %ld", st->verify_tol_viol,
+              st->verify_checks);
+        CHECK(st->verify_max_ratio_comp < 1.0, "error estimate exceeded: max |f_exact - f| / estimate = %.3g",
+              st->verify_max_ratio_comp);
+        printf("  verify (fast): %ld decisions, %ld wrong beyond the bound, max |df|/estimate %.3g (competitors), "
+               "%.3g (within 0.3 F_c), max |df| %.3g F_c\n",
+               st->verify_checks, st->verify_tol_viol, st->verify_max_ratio_comp, st->verify_max_ratio,
+               st->verify_max_err / p.elastic.F_c);
+    } else if (verify) {
         CHECK(st->verify_checks == nb, "verify checks %ld of %ld", st->verify_checks, nb);
         CHECK(st->verify_mismatch == 0, "fast decision differs from exact in %ld of %ld", st->verify_mismatch,
               st->verify_checks);
         printf("  verify: %ld decisions, %ld mismatches, max |df|/R = %.3g\n", st->verify_checks, st->verify_mismatch,
                st->verify_max_amp);
     }
-    printf("n=%d relax=%s mode=%s: %ld breaks, %ld box solves, %ld global, %ld grows\n", n,
-           mode == RELAX_EXACT ? "exact" : "fast", bm == BREAK_MAGNITUDE ? "magnitude" : "tension", nb, st->relax_box,
-           st->relax_global, st->window_grows);
+    if (mode == RELAX_FAST) {
+        /* the invariant: at an equilibrium solved to tol_force no spring exceeds
+         * F_c (1 + tol_decision) */
+        CHECK(frac_relax_global(f, o.tol_force, NULL, &e) == DF_OK, "%s", e.msg);
+        sb = brute_top(L, bm == BREAK_MAGNITUDE, &mb);
+        CHECK(mb <= p.elastic.F_c * (1 + p.elastic.tol_decision), "at equilibrium spring %zu carries %.6g F_c", sb,
+              mb / p.elastic.F_c);
+    }
+    printf("n=%d relax=%s mode=%s: %ld breaks, %ld box solves, %ld global, %ld grows, %ld tile fixes\n", n,
+           mode == RELAX_EXACT ? "exact" : mode == RELAX_FAST ? "fast" : "certified",
+           bm == BREAK_MAGNITUDE ? "magnitude" : "tension", nb, st->relax_box, st->relax_global, st->window_grows,
+           st->tile_fixes);
     if (flags_out)
         memcpy(flags_out, lattice_broken_flags(L), lattice_n_slots(L));
     if (grows)
@@ -170,25 +194,34 @@ int main(void)
     const int n = 10;
     size_t ns = (size_t)LAT_NDIR * (n + 1) * (n + 1) * (n + 1);
     uint8_t *fa = malloc(ns), *fb = malloc(ns);
-    /* exact reference path and fast path with every decision verified */
+    /* exact reference path and certified path with every decision verified */
     int nb_exact = cascade_case(n, RELAX_EXACT, BREAK_TENSION, 0, &r1, 0.3, fa);
-    int nb_fast = cascade_case(n, RELAX_FAST, BREAK_TENSION, 1, &r2, 0.3, fb);
+    int nb_fast = cascade_case(n, RELAX_CERTIFIED, BREAK_TENSION, 1, &r2, 0.3, fb);
     CHECK(nb_exact > 5, "the front profile must crack (%d breaks)", nb_exact);
     long same = 0, diff = 0;
     for (size_t i = 0; i < ns; i++) {
         same += fa[i] && fb[i];
         diff += fa[i] != fb[i];
     }
-    printf("exact %d breaks, fast %d breaks: %ld common, %ld differ\n", nb_exact, nb_fast, same, diff);
-    CHECK(diff == 0, "fast and exact broke different springs (%ld differ)", diff);
+    printf("exact %d breaks, certified %d breaks: %ld common, %ld differ\n", nb_exact, nb_fast, same, diff);
+    CHECK(diff == 0, "certified and exact broke different springs (%ld differ)", diff);
     /* windows allowed to grow to the whole lattice: the growth branch, verified */
     long grows = 0;
-    cascade_case_w(n, RELAX_FAST, BREAK_TENSION, 1, &r2, 0.3, fb, 1.0, &grows);
+    cascade_case_w(n, RELAX_CERTIFIED, BREAK_TENSION, 1, &r2, 0.3, fb, 1.0, &grows);
     diff = 0;
     for (size_t i = 0; i < ns; i++)
         diff += fa[i] != fb[i];
     CHECK(grows > 0, "window growth not exercised");
-    CHECK(diff == 0, "fast path with growing windows broke different springs (%ld differ)", diff);
+    CHECK(diff == 0, "certified path with growing windows broke different springs (%ld differ)", diff);
+    /* fast path: every decision checked against an exact solve, the invariant after it */
+    nb_fast = cascade_case(n, RELAX_FAST, BREAK_TENSION, 1, &r2, 0.3, fb);
+    same = diff = 0;
+    for (size_t i = 0; i < ns; i++) {
+        same += fa[i] && fb[i];
+        diff += fa[i] != fb[i];
+    }
+    printf("exact %d breaks, fast %d breaks: %ld common, %ld differ\n", nb_exact, nb_fast, same, diff);
+    CHECK(abs(nb_fast - nb_exact) <= nb_exact / 10, "fast %d vs exact %d breaks", nb_fast, nb_exact);
     /* magnitude mode: every break has |force| > F_c; with a wet (swollen) top
      * band under compression, magnitude breaks compressed springs, tension none of them */
     cascade_case(n, RELAX_FAST, BREAK_MAGNITUDE, 0, &r1, 0.3, NULL);

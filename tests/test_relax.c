@@ -13,7 +13,7 @@
 
 static relax_options opts(relax_method m, double tol)
 {
-    relax_options o = {m, STOP_FORCE, tol, 1e-4, 100000};
+    relax_options o = {m, STOP_FORCE, tol, 1e-4, 100000, 0};
     return o;
 }
 

@@ -95,6 +95,8 @@ int main(void)
     long steps_with_breaks = 0;
     size_t nslots = lattice_n_slots(a->lat);
     uint8_t *was = calloc(nslots, 1);
+    const size_t n3 = 3 * lattice_n_nodes(a->lat);
+    double *xkeep = malloc(n3 * sizeof *xkeep), worst_eq = 0;
     while (a->step < a->n_steps) {
         long before = a->n_breaks;
         CHECK(sim_step(a, &e) == DF_OK, "step: %s", e.msg);
@@ -119,11 +121,27 @@ int main(void)
             }
         }
         CHECK(fmax <= p.elastic.F_c, "step %ld: max tension %.6g F_c", a->step, fmax / p.elastic.F_c);
+        /* the fast rule's invariant: at an equilibrium solved to tol_force no spring
+         * exceeds F_c (1 + tol_decision); checked on a copy of the state */
+        memcpy(xkeep, lattice_positions(a->lat), n3 * sizeof *xkeep);
+        CHECK(frac_relax_global(a->frac, p.elastic.tol_force, NULL, &e) == DF_OK, "%s", e.msg);
         CHECK(lattice_max_residual(a->lat) <= p.elastic.tol_force, "step %ld: residual %.3g", a->step,
               lattice_max_residual(a->lat));
+        double feq = -1e300;
+        for (size_t sid = 0; sid < nslots; sid++)
+            if (lattice_slot_valid(a->lat, sid) && lattice_spring_force(a->lat, sid) > feq)
+                feq = lattice_spring_force(a->lat, sid);
+        CHECK(feq <= p.elastic.F_c * (1 + p.elastic.tol_decision), "step %ld: at equilibrium max tension %.6g F_c",
+              a->step, feq / p.elastic.F_c);
+        if (feq / p.elastic.F_c - 1 > worst_eq)
+            worst_eq = feq / p.elastic.F_c - 1;
+        memcpy(lattice_positions(a->lat), xkeep, n3 * sizeof *xkeep);
+        frac_refresh(a->frac);
     }
-    printf("10^3 to %g h: %ld breaks (+%ld initial) in %ld steps with breaks\n", p.time.t_end_h, a->n_breaks, a->n_initial,
-           steps_with_breaks);
+    printf("10^3 to %g h: %ld breaks (+%ld initial) in %ld steps with breaks; at equilibrium max f/F_c - 1 = %.3g "
+           "(bound %g)\n",
+           p.time.t_end_h, a->n_breaks, a->n_initial, steps_with_breaks, worst_eq, p.elastic.tol_decision);
+    free(xkeep);
     CHECK(a->n_breaks > 20, "the run must crack (%ld breaks)", a->n_breaks);
     CHECK(b->n_breaks == 0, "F_c = 1e9 must not crack (%ld)", b->n_breaks);
     long nbroken = (long)lattice_n_broken(a->lat);

@@ -16,7 +16,7 @@ void cli_usage(FILE *f)
             "  dryfrac water    [-c FILE] [-s SECTION.KEY=VALUE]... -o DIR [--sweep KEY=V1,V2,...] [--force]\n"
             "  dryfrac relax    [-c FILE] [-s KEY=VALUE]... --theta FILE -o DIR [--force]\n"
             "  dryfrac run      [-c FILE] [-s KEY=VALUE]... -o DIR [--sweep KEY=V1,...] [--force]\n"
-            "  dryfrac resume   DIR [--until H]\n"
+            "  dryfrac resume   DIR [--until H] [--relax fast|exact|certified]\n"
             "  dryfrac figures  DIR\n"
             "  dryfrac polygons DIR [--t-h T] [--min-nodes M] [--half-thickness H]   (cross-section cells)\n"
             "  dryfrac ensemble [-c FILE] [-s KEY=VALUE]... --seeds 1-7 [--sweep KEY=V1,...] [--jobs N] -o DIR\n"
@@ -35,7 +35,9 @@ void cli_usage(FILE *f)
             "  --seeds A-B    ensemble: seeds A..B (or a comma list)\n"
             "  --jobs N       ensemble without MPI: N members at a time\n"
             "  --until H      resume: continue only to simulated time H [h], then checkpoint and exit 0\n"
-            "                 (the run stays resumable; for batch slots and benchmarks)\n\n"
+            "                 (the run stays resumable; for batch slots and benchmarks)\n"
+            "  --relax MODE   resume: continue in another elastic.relax mode (otherwise refused); params.ini\n"
+            "                 records it; the run is then no longer the same as an uninterrupted one\n\n"
             "keys (default, meaning; units as in the paper's Table I):\n",
             DF_VERSION);
     params_print_help(f);
@@ -117,6 +119,7 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
 {
     memset(o, 0, sizeof *o);
     o->until_h = INFINITY;
+    o->relax = -1;
     params_default(&o->params);
     const char *sweep_arg = NULL;
     /* pass 1: config files, in order */
@@ -128,7 +131,7 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
         }
         int takes_value = !strcmp(a, "-c") || !strcmp(a, "-s") || !strcmp(a, "-o") || !strcmp(a, "--sweep") ||
                           !strcmp(a, "--theta") || !strcmp(a, "--seeds") || !strcmp(a, "--jobs") ||
-                          !strcmp(a, "--until");
+                          !strcmp(a, "--until") || !strcmp(a, "--relax");
         if (takes_value && i + 1 >= argc)
             return df_error_set(e, DF_EINPUT, "%s %s: missing value after %s", cmd, a, a);
         if (!strcmp(a, "-c") && (flags & CLI_CONFIG)) {
@@ -182,6 +185,12 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
             if (*end || end == argv[i] || !(v >= 0) || !isfinite(v))
                 return df_error_set(e, DF_EINPUT, "--until '%s': must be a time in hours >= 0", argv[i]);
             o->until_h = v;
+        } else if (!strcmp(a, "--relax") && (flags & CLI_RELAX)) {
+            const char *m = argv[++i];
+            o->relax = !strcmp(m, "fast") ? RELAX_FAST : !strcmp(m, "exact") ? RELAX_EXACT
+                                                          : !strcmp(m, "certified") ? RELAX_CERTIFIED : -1;
+            if (o->relax < 0)
+                return df_error_set(e, DF_EINPUT, "--relax '%s': must be fast, exact or certified", m);
         } else if (a[0] != '-' && (flags & CLI_POS) && !o->positional)
             o->positional = a;
         else if (a[0] == '-')

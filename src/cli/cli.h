@@ -16,7 +16,8 @@ enum {
     CLI_SEEDS = 1 << 4,  /* --seeds A-B or A,B,C */
     CLI_JOBS = 1 << 5,   /* --jobs N */
     CLI_POS = 1 << 6,    /* one positional DIR */
-    CLI_UNTIL = 1 << 7   /* --until H */
+    CLI_UNTIL = 1 << 7,  /* --until H */
+    CLI_RELAX = 1 << 8   /* --relax MODE (resume in another elastic.relax mode) */
 };
 
 #define CLI_MAX_SWEEP 64
@@ -33,6 +34,7 @@ typedef struct cli_opts {
     const char *seeds;     /* raw --seeds text */
     int jobs;              /* --jobs */
     double until_h;        /* --until (resume): stop at this simulated time; default infinity */
+    int relax;             /* --relax (resume): elastic.relax mode to continue in; -1 = the checkpoint's */
 } cli_opts;
 
 /* Parse argv (after the command name). Loads -c files in order, then applies -s

@@ -58,7 +58,8 @@ static const key_desc KEYS[] = {
     {"elastic", "kappa", K_DBL, OFF(elastic.kappa), 0, 0, NONNEG, NULL, "expansion coefficient kappa; kappa*theta_S < 1"},
     {"elastic", "F_c", K_DBL, OFF(elastic.F_c), 0, 0, POS, NULL, "critical force for breaking F_c (lattice units)"},
     {"elastic", "tol_force", K_DBL, OFF(elastic.tol_force), 0, 0, POS, NULL, "equilibrium tolerance: max node force |F| (lattice units)"},
-    {"elastic", "relax", K_ENUM, OFF(elastic.relax), 0, 0, 0, "fast|exact", "re-equilibration after a break: fast (local window + gap-adaptive) | exact (global to tol_force)"},
+    {"elastic", "relax", K_ENUM, OFF(elastic.relax), 0, 0, 0, "fast|exact|certified", "decision rule of the cascade: fast (every decision on forces within tol_decision*F_c of the exact equilibrium; local windows, docs/fracture.md) | exact (global solve to tol_force after every break: the reference) | certified (the decisions an exact solve makes, up to round-off ties: the gap rule)"},
+    {"elastic", "tol_decision", K_DBL, OFF(elastic.tol_decision), 0, 0.5, R_LO_OPEN, NULL, "relax = fast: bound on the force error of the springs a decision reads, in units of F_c, in (0,0.5]"},
     {"elastic", "stop", K_ENUM, OFF(elastic.stop), 0, 0, 0, "force|energy", "stopping rule: force (max|F| <= tol_force) | energy (paper: relative energy change <= tol_energy)"},
     {"elastic", "tol_energy", K_DBL, OFF(elastic.tol_energy), 0, 0, POS, NULL, "relative energy change for stop = energy (paper: 1e-4)"},
     {"elastic", "precond", K_ENUM, OFF(elastic.precond), 0, 0, 0, "auto|current|reference", "multigrid preconditioner of a run's global solves: reference (undeformed-lattice stiffness K0) | current (Gauss-Newton Hessian at each step start, from the first cascade break on) | auto (reference until a step's cascade needs more than precond_switch_inner inner iterations per global solve, then current)"},
@@ -73,6 +74,7 @@ static const key_desc KEYS[] = {
     {"run", "checkpoint_every_h", K_DBL, OFF(run.checkpoint_every_h), 0, 0, NONNEG, NULL, "simulated hours between checkpoints (0 = only at the end and on signals)"},
     {"run", "checkpoint_wall_s", K_DBL, OFF(run.checkpoint_wall_s), 0, 0, POS, NULL, "at most this many wall-clock seconds between checkpoints"},
     {"run", "stats_every_h", K_DBL, OFF(run.stats_every_h), 0, 0, POS, NULL, "interval of depth_stats.tsv rows [h]"},
+    {"run", "progress", K_ENUM, OFF(run.progress), 0, 0, 0, "auto|off", "progress on stderr: auto (a live line on a terminal; otherwise one line per simulated 10 h and a summary) | off"},
     {"run", "vtk_times", K_LIST, OFF(run.vtk_times_h), 0, 0, NONNEG, NULL, "comma-separated VTK snapshot times [h] (empty = none)"},
 };
 #define NKEYS (sizeof KEYS / sizeof KEYS[0])
@@ -103,6 +105,7 @@ void params_default(df_params *p)
     p->elastic.F_c = 0.003;
     p->elastic.tol_force = 1e-6;
     p->elastic.relax = RELAX_FAST;
+    p->elastic.tol_decision = 0.01;
     p->elastic.stop = STOP_FORCE;
     p->elastic.tol_energy = 1e-4;
     p->elastic.max_iter = 100000;

@@ -12,7 +12,11 @@
 #define DF_VERSION "0.1.0"
 #define PARAMS_MAX_TIMES 64
 
-typedef enum { RELAX_FAST = 0, RELAX_EXACT = 1 } relax_mode;
+/* fast: decisions on forces with a stated error bound (tol_decision); certified: the
+ * decisions of an exact solve up to round-off ties (gap rule); exact: a global solve
+ * after every break. The values are stored in checkpoints: never renumber. */
+typedef enum { RELAX_FAST = 0, RELAX_EXACT = 1, RELAX_CERTIFIED = 2 } relax_mode;
+typedef enum { PROGRESS_AUTO = 0, PROGRESS_OFF = 1 } progress_mode;
 typedef enum { STOP_FORCE = 0, STOP_ENERGY = 1 } stop_rule;
 typedef enum { PRECOND_AUTO = 0, PRECOND_CURRENT = 1, PRECOND_REFERENCE = 2 } precond_mode;
 typedef enum { BREAK_TENSION = 0, BREAK_MAGNITUDE = 1 } break_mode;
@@ -47,7 +51,8 @@ typedef struct elastic_params {
     double kappa;     /* expansion coefficient of the natural length [-] */
     double F_c;       /* critical force for breaking (lattice units) */
     double tol_force; /* equilibrium: max_alpha |F_alpha| <= tol_force */
-    relax_mode relax; /* fast (local windows, adaptive) | exact (global every break) */
+    relax_mode relax; /* fast (bounded force error) | certified (gap rule) | exact (global every break) */
+    double tol_decision; /* fast: error bound of the forces a decision reads, in units of F_c */
     stop_rule stop;   /* force (default) | energy (paper: relative energy change) */
     double tol_energy;/* relative energy change for stop = energy (paper: 1e-4) */
     int max_iter;     /* iteration cap of one equilibrium solve */
@@ -71,6 +76,7 @@ typedef struct run_params {
     double checkpoint_every_h;/* simulated hours between checkpoints (0 = never) */
     double checkpoint_wall_s; /* at most this many wall seconds between checkpoints */
     double stats_every_h;     /* interval of depth_stats.tsv rows [h] */
+    progress_mode progress;   /* auto: a live line on a terminal, a line per 10 h otherwise | off */
     int n_vtk_times;
     double vtk_times_h[PARAMS_MAX_TIMES]; /* VTK snapshot times [h] */
 } run_params;

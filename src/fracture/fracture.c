@@ -1,8 +1,10 @@
 /* fracture.c — breaking rule and cascade of the paper's Sec. II.D (steps 3-5):
  * cached spring forces k(|r|-a) and node residuals F_alpha (eq. 3), a two-level
- * priority structure (top-2 per row (Y,Z), per plane Z), and the fast cascade:
- * local window solves around each break, accepted when the max residual is far
- * below the decision gap, grown or finished globally otherwise (docs/fracture.md). */
+ * priority structure (top-2 per row (Y,Z), per plane Z), per-tile maxima of the
+ * metric and the residual, and one cascade loop driven by a decision function:
+ * certified (local windows, accepted when the max residual is far below the
+ * decision gap) or fast (accepted when a local a-posteriori bound on the force
+ * error of every competing spring is below tol_decision*F_c); docs/fracture.md. */
 #include "fracture.h"
 
 #include <math.h>
@@ -27,8 +29,19 @@ struct frac_state {
     double *pl_m1, *pl_m2; /* sz: top-2 per plane */
     size_t *pl_s1, *pl_s2;
     double *save_pos, *save_force; /* verify mode */
+    /* fast rule: tiles of FRAC_TILE^3 nodes with the max metric (and its spring,
+     * lowest id on ties) of the springs starting in them and the max residual of
+     * their nodes; R_bg: max residual left by the last global solve (it bounds the
+     * residual of every node no window solve has touched since) */
+    int ntx, nty, ntz;
+    size_t ntiles;
+    double *tile_m, *tile_r;
+    size_t *tile_s;
+    double R_bg;
     frac_stats st;
 };
+
+#define FRAC_TILE 4
 
 static inline size_t node_at(const frac_state *f, int X, int Y, int Z)
 {
@@ -69,6 +82,18 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->tol_energy = p->elastic.tol_energy;
     o->max_iter = p->elastic.max_iter;
     o->safety_c = 0.1;
+    o->tol_decision = p->elastic.tol_decision;
+    /* amplifications of residuals into spring-force errors (docs/fracture.md):
+     * kappa <= 2.6 measured for the smooth residual of a global solve; the shell
+     * term calibrated with the verify mode: the competitors' max |f_exact - f| /
+     * estimate was 1.0 with amp_shell = 1, decay_len = 2 (bench_fast_verify, 16^3)
+     * and 0.97 with amp_shell = 1.5 (test_fracture's steep front); 2 leaves a
+     * margin of 1.4 over the worst case seen */
+    o->amp_global = 3.0;
+    o->amp_shell = 2.0;
+    o->decay_len = 3.0;
+    o->fast_window0 = 3;
+    o->fast_window_min = 4096;
     o->window0 = 3;
     o->window_max_frac = 0.1;
     o->method = RELAX_METHOD_FAST;
@@ -113,6 +138,17 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu spring slots", (size_t)LAT_NDIR * f->nn);
     }
+    f->ntx = (f->sx + FRAC_TILE - 1) / FRAC_TILE;
+    f->nty = (f->sy + FRAC_TILE - 1) / FRAC_TILE;
+    f->ntz = (f->sz + FRAC_TILE - 1) / FRAC_TILE;
+    f->ntiles = (size_t)f->ntx * f->nty * f->ntz;
+    f->tile_m = malloc(f->ntiles * sizeof(double));
+    f->tile_r = malloc(f->ntiles * sizeof(double));
+    f->tile_s = malloc(f->ntiles * sizeof(size_t));
+    if (!f->tile_m || !f->tile_r || !f->tile_s) {
+        frac_free(f);
+        return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
+    }
     if (f->opt.verify) {
         f->save_pos = malloc(3 * f->nn * sizeof(double));
         f->save_force = malloc(f->nslots * sizeof(double));
@@ -143,6 +179,9 @@ void frac_free(frac_state *f)
     free(f->pl_s2);
     free(f->save_pos);
     free(f->save_force);
+    free(f->tile_m);
+    free(f->tile_r);
+    free(f->tile_s);
     free(f);
 }
 
@@ -238,6 +277,65 @@ static void update_planes(frac_state *f, int Z0, int Z1)
     }
 }
 
+/* Node range [lo,hi] of tile index i along an axis of n nodes. */
+static inline void tile_range(int i, int n, int *lo, int *hi)
+{
+    *lo = i * FRAC_TILE;
+    *hi = *lo + FRAC_TILE - 1 < n - 1 ? *lo + FRAC_TILE - 1 : n - 1;
+}
+
+/* Max metric (spring, lowest id on ties) and max residual of tile t. A NaN
+ * force or residual is kept (NaN wins), so that the decision sees it and the
+ * cascade fails instead of passing over a spring the solver lost. */
+static void tile_scan(frac_state *f, size_t t)
+{
+    int tx = (int)(t % (size_t)f->ntx), ty = (int)(t / (size_t)f->ntx % (size_t)f->nty),
+        tz = (int)(t / ((size_t)f->ntx * f->nty));
+    int x0, x1, y0, y1, z0, z1;
+    tile_range(tx, f->sx, &x0, &x1);
+    tile_range(ty, f->sy, &y0, &y1);
+    tile_range(tz, f->sz, &z0, &z1);
+    double m1 = -INFINITY, rmax = 0;
+    size_t s1 = SIZE_MAX;
+    for (int Z = z0; Z <= z1; Z++)
+        for (int Y = y0; Y <= y1; Y++) {
+            size_t n0 = node_at(f, 0, Y, Z);
+            for (int X = x0; X <= x1; X++) {
+                double r = f->res[n0 + (size_t)X];
+                if (r > rmax || isnan(r))
+                    rmax = isnan(rmax) ? rmax : r;
+            }
+            for (int d = 0; d < LAT_NDIR; d++) {
+                size_t base = (size_t)d * f->nn + n0;
+                for (int X = x0; X <= x1; X++) {
+                    double m = metric_of(f, f->force[base + (size_t)X]);
+                    if (isnan(m1))
+                        continue;
+                    if (isnan(m) || better(m, base + (size_t)X, m1, s1)) {
+                        m1 = m;
+                        s1 = base + (size_t)X;
+                    }
+                }
+            }
+        }
+    f->tile_m[t] = m1;
+    f->tile_s[t] = s1;
+    f->tile_r[t] = rmax;
+}
+
+/* Tiles overlapping the node box [a,b] (clipped). */
+static void update_tiles(frac_state *f, const int a[3], const int b[3])
+{
+    const int t0x = a[0] / FRAC_TILE, t1x = b[0] / FRAC_TILE, t0y = a[1] / FRAC_TILE, t1y = b[1] / FRAC_TILE,
+              t0z = a[2] / FRAC_TILE, t1z = b[2] / FRAC_TILE;
+    const int nx = t1x - t0x + 1, ny = t1y - t0y + 1, nz = t1z - t0z + 1, n = nx * ny * nz;
+#pragma omp parallel for schedule(static) if ((size_t)n * FRAC_TILE * FRAC_TILE * FRAC_TILE > LAT_PAR_NODES)
+    for (int i = 0; i < n; i++) {
+        int tx = t0x + i % nx, ty = t0y + i / nx % ny, tz = t0z + i / (nx * ny);
+        tile_scan(f, (size_t)tx + (size_t)f->ntx * ((size_t)ty + (size_t)f->nty * (size_t)tz));
+    }
+}
+
 static void clip_box(const frac_state *f, const int lo[3], const int hi[3], int clo[3], int chi[3])
 {
     int s[3] = {f->sx, f->sy, f->sz};
@@ -259,6 +357,7 @@ static void update_box(frac_state *f, const int lo[3], const int hi[3])
     update_residuals(f, a, b);
     update_rows(f, a[2], b[2], a[1], b[1]);
     update_planes(f, a[2], b[2]);
+    update_tiles(f, a, b);
     f->st.wall_scan += progress_now() - t0;
 }
 
@@ -282,6 +381,8 @@ static void refresh_all(frac_state *f, const double *g)
         update_residuals(f, lo, hi);
     update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
     update_planes(f, 0, f->sz - 1);
+    update_tiles(f, lo, hi);
+    f->R_bg = frac_max_residual(f);
     f->st.wall_scan += progress_now() - t0;
 }
 
@@ -349,6 +450,7 @@ static void fill_relax_opt(const frac_state *f, double tol, relax_options *ro)
     ro->tol_force = tol;
     ro->tol_energy = f->opt.tol_energy;
     ro->max_iter = f->opt.max_iter;
+    ro->box_newton = 0;
 }
 
 int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e)
@@ -383,6 +485,7 @@ static int relax_box(frac_state *f, const int lo[3], const int hi[3], double tol
     relax_stats rs;
     fill_relax_opt(f, tol, &ro);
     ro.stop = STOP_FORCE;
+    ro.box_newton = f->opt.relax == RELAX_FAST;
     double t0 = progress_now();
     int rc = relax_solve_box(f->solver, lo, hi, &ro, &rs, e);
     f->st.wall_box += progress_now() - t0;
@@ -485,6 +588,352 @@ static void energy_after(frac_state *f, double E_before)
         f->st.energy_violations++;
 }
 
+/* --- decisions -------------------------------------------------------------
+ * One cascade loop (frac_cascade) asks a decision function what to do next in
+ * the current state: break the most loaded spring, stop, solve a window, or solve
+ * globally. certified and fast are the two implementations. */
+
+typedef enum { DEC_BREAK, DEC_STOP, DEC_BOX, DEC_GLOBAL } dec_action;
+
+typedef struct frac_decision {
+    dec_action act;
+    size_t sid;         /* DEC_BREAK: the spring */
+    double estimate;    /* DEC_BREAK: the error estimate of its force (fast) or the max residual (certified) */
+    int lo[3], hi[3];   /* DEC_BOX: the window */
+    double tol;         /* DEC_BOX / DEC_GLOBAL: solve tolerance */
+    int grow;           /* DEC_BOX: certified window growth (counted in window_grows) */
+} frac_decision;
+
+/* What the loop remembers between decisions. */
+typedef struct cascade_ctx {
+    int have_box, w;    /* certified: the current window around the last break, half-width w */
+    int blo[3], bhi[3];
+    size_t last;        /* last broken spring */
+    size_t fix_tile;    /* fast: the competitor tile the last fixing window was for */
+    int fix_w, n_fix;   /* fast: its margin, and fixing windows since the last break or global solve */
+} cascade_ctx;
+
+static int box_differs(const int a[3], const int b[3], const int c[3], const int d[3])
+{
+    return a[0] != c[0] || a[1] != c[1] || a[2] != c[2] || b[0] != d[0] || b[1] != d[1] || b[2] != d[2];
+}
+
+/* certified: break when the max residual R is far below the gap that decides the
+ * break (R <= max(tol_force, c gap); gap = f1 - F_c, or f1 - f2 when both exceed
+ * F_c), so that an exact solve decides alike up to round-off ties; grow the window
+ * when its shell is what is too large, else a global solve. */
+static void decide_certified(frac_state *f, cascade_ctx *c, frac_decision *dec)
+{
+    const double Fc = f->opt.F_c, tol = f->opt.tol_force;
+    double m1, m2;
+    size_t s1, s2;
+    global_top2(f, &m1, &s1, &m2, &s2);
+    double R = frac_max_residual(f);
+    int brk = m1 > Fc;
+    double target = tol;
+    if (brk) {
+        double gap = m1 - Fc;
+        if (m2 > Fc && m1 - m2 < gap)
+            gap = m1 - m2;
+        target = fmax(tol, f->opt.safety_c * gap);
+    }
+#ifdef FRAC_DEBUG
+    fprintf(stderr, "casc m1/Fc=%.6f m2/Fc=%.6f R=%.3g target=%.3g shell=%.3g box=%d\n", m1 / Fc, m2 / Fc, R, target,
+            c->have_box ? shell_residual(f, c->blo, c->bhi) : -1.0, c->have_box);
+#endif
+    if (R <= target) {
+        dec->act = brk ? DEC_BREAK : DEC_STOP;
+        dec->sid = s1;
+        dec->estimate = R;
+        return;
+    }
+    double sh = c->have_box ? shell_residual(f, c->blo, c->bhi) : 0.0;
+    if (c->have_box && sh > target) {
+        /* the boundary residual of a window of half-width w decays ~ w^-2
+         * (measured, docs/fracture.md): jump to the predicted width */
+        int w2 = (int)ceil(1.2 * c->w * sqrt(sh / target));
+        if (w2 < 2 * c->w)
+            w2 = 2 * c->w;
+        int lo[3], hi[3];
+        window(f, c->last, w2, lo, hi);
+        if (box_volume(lo, hi) <= f->opt.window_max_frac * (double)f->nn && box_differs(lo, hi, c->blo, c->bhi)) {
+            c->w = w2;
+            memcpy(c->blo, lo, sizeof lo);
+            memcpy(c->bhi, hi, sizeof hi);
+            dec->act = DEC_BOX;
+            memcpy(dec->lo, lo, sizeof lo);
+            memcpy(dec->hi, hi, sizeof hi);
+            dec->tol = tol;
+            dec->grow = 1;
+            return;
+        }
+    }
+    c->have_box = 0;
+    dec->act = DEC_GLOBAL;
+    dec->tol = fmax(tol, 0.5 * target);
+}
+
+/* fast: a-posteriori estimate of the force error of the springs of tile t against
+ * the exact equilibrium (docs/fracture.md): amp_global x the residual the last
+ * global solve left everywhere, plus amp_shell x the largest tile residual
+ * weighted by its decay 1/(1 + d/decay_len) with the Chebyshev node distance d
+ * between the tiles (window shells: their residual is balanced and acts locally).
+ * *src gets the tile of that largest term. */
+static inline int tile_gap(int i, int j)
+{
+    int k = i > j ? i - j : j - i;
+    return k ? (k - 1) * FRAC_TILE + 1 : 0;
+}
+
+static double tile_error(const frac_state *f, size_t t, size_t *src)
+{
+    const int tx = (int)(t % (size_t)f->ntx), ty = (int)(t / (size_t)f->ntx % (size_t)f->nty),
+              tz = (int)(t / ((size_t)f->ntx * f->nty));
+    const double A = f->opt.amp_shell, lam = f->opt.decay_len;
+    double best = 0;
+    size_t bs = t;
+    size_t u = 0;
+    for (int z = 0; z < f->ntz; z++) {
+        int dz = tile_gap(z, tz);
+        for (int y = 0; y < f->nty; y++) {
+            int dy = tile_gap(y, ty), dzy = dz > dy ? dz : dy;
+            for (int x = 0; x < f->ntx; x++, u++) {
+                double r = A * f->tile_r[u];
+                if (!(r > best)) /* the decay is <= 1; NaN falls through to the caller's check */
+                    continue;
+                int dx = tile_gap(x, tx), d = dzy > dx ? dzy : dx;
+                double v = r / (1.0 + (double)d / lam);
+                if (v > best) {
+                    best = v;
+                    bs = u;
+                }
+            }
+        }
+    }
+    if (src)
+        *src = bs;
+    return f->opt.amp_global * f->R_bg + best;
+}
+
+static size_t tile_of_node(const frac_state *f, int X, int Y, int Z)
+{
+    return (size_t)(X / FRAC_TILE) + (size_t)f->ntx * ((size_t)(Y / FRAC_TILE) + (size_t)f->nty * (size_t)(Z / FRAC_TILE));
+}
+
+double frac_error_estimate(const frac_state *f, size_t sid)
+{
+    int X, Y, Z, d;
+    lattice_spring_ends(f->lat, sid, &X, &Y, &Z, &d);
+    return tile_error(f, tile_of_node(f, X, Y, Z), NULL);
+}
+
+/* The bound a decision must meet: tol_decision F_c, less what a solve to
+ * tol_force may itself leave (so that the invariant holds at such an equilibrium). */
+static double fast_eps(const frac_state *f)
+{
+    double eps = f->opt.tol_decision * f->opt.F_c - f->opt.amp_global * f->opt.tol_force;
+    return eps > 0.25 * f->opt.tol_decision * f->opt.F_c ? eps : 0.25 * f->opt.tol_decision * f->opt.F_c;
+}
+
+/* Tolerance of a fast-mode global solve: its residual may use a quarter of the bound. */
+static double fast_global_tol(const frac_state *f)
+{
+    return fmax(f->opt.tol_force, 0.25 * fast_eps(f) / f->opt.amp_global);
+}
+
+/* Tolerance of a fast-mode window solve: the residual inside the window is made
+ * small against what its shell leaves (the shell term dominates the estimate). */
+static double fast_box_tol(const frac_state *f)
+{
+    return fmax(f->opt.tol_force, 0.1 * fast_eps(f) / f->opt.amp_shell);
+}
+
+double frac_step_tolerance(const frac_state *f)
+{
+    if (f->opt.relax != RELAX_FAST || f->opt.stop == STOP_ENERGY)
+        return f->opt.tol_force;
+    double m1 = -INFINITY;
+    for (size_t t = 0; t < f->ntiles; t++)
+        if (f->tile_m[t] > m1 || isnan(f->tile_m[t]))
+            m1 = f->tile_m[t];
+    double tol = fast_global_tol(f);
+    if (!isfinite(m1))
+        return tol;
+    /* the next "no break" decision holds if the error stays a quarter of the margin
+     * below F_c that the last step left; one dt of drying moves forces far less */
+    double margin = f->opt.F_c - m1;
+    return fmax(tol, 0.25 * margin / f->opt.amp_global);
+}
+
+/* fast: with eps = tol_decision F_c, break the largest estimate f1 (lowest id on ties)
+ * when f1 > F_c, its error estimate is <= eps and no other tile can hold a spring
+ * whose true force exceeds f1 + eps (M_t + e_t <= f1 + eps); stop when no tile can
+ * hold one above F_c + eps. Otherwise reduce the estimate of the worst tile: a window
+ * over it and its largest residual source, widened when the same tile fails again,
+ * or a global solve when the window would be too large or the global residual is
+ * what is too large. Springs within eps of each other may be picked either way:
+ * that is the stated resolution of the rule. */
+static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_error *e)
+{
+    const double Fc = f->opt.F_c, eps = fast_eps(f);
+    double m1 = -INFINITY, rmax = 0;
+    size_t s1 = SIZE_MAX, t1 = 0;
+    for (size_t t = 0; t < f->ntiles; t++) {
+        if (isnan(f->tile_m[t]) || isnan(f->tile_r[t]))
+            return df_error_set(e, DF_ENUM, "fracture: NaN spring force or node residual (numerical failure)");
+        if (better(f->tile_m[t], f->tile_s[t], m1, s1)) {
+            m1 = f->tile_m[t];
+            s1 = f->tile_s[t];
+            t1 = t;
+        }
+        if (f->tile_r[t] > rmax)
+            rmax = f->tile_r[t];
+    }
+    const int brk = m1 > Fc;
+    const double thr = (brk ? m1 : Fc) + eps;
+    const double E_bg = f->opt.amp_global * f->R_bg, E_max = E_bg + f->opt.amp_shell * rmax;
+    double worst = 0, e1 = 0;
+    size_t wt = SIZE_MAX, wsrc = 0;
+    for (size_t t = 0; t < f->ntiles; t++) {
+        if (!(f->tile_m[t] + E_max > thr) && !(brk && t == t1))
+            continue;
+        size_t src;
+        double et = tile_error(f, t, &src);
+        if (brk && t == t1)
+            e1 = et;
+        double viol = f->tile_m[t] + et - thr;
+        if (viol > worst) {
+            worst = viol;
+            wt = t;
+            wsrc = src;
+        }
+    }
+    if (wt == SIZE_MAX) {
+        dec->act = brk ? DEC_BREAK : DEC_STOP;
+        dec->sid = s1;
+        dec->estimate = e1;
+        return DF_OK;
+    }
+    /* the residual a global solve left is what is too large: only a global solve helps */
+    int need_global = f->tile_m[wt] + E_bg > thr - 0.5 * eps;
+#ifdef FRAC_DEBUG
+    fprintf(stderr, "fast: brk %d m1/Fc %.5f worst tile %zu M/Fc %.5f e %.3g (bg %.3g) viol %.3g eps %.3g src %zu fixw %d nfix %d glob %d\n",
+            brk, m1 / Fc, wt, f->tile_m[wt] / Fc, tile_error(f, wt, NULL), E_bg, worst, eps, wsrc, c->fix_w, c->n_fix, need_global);
+#endif
+    if (!need_global) {
+        if (wt == c->fix_tile)
+            c->fix_w *= 2;
+        else {
+            c->fix_tile = wt;
+            c->fix_w = f->opt.window0;
+        }
+        int lo[3], hi[3], a0, a1;
+        size_t ts[2] = {wt, wsrc};
+        for (int k = 0; k < 2; k++) {
+            int tt[3] = {(int)(ts[k] % (size_t)f->ntx), (int)(ts[k] / (size_t)f->ntx % (size_t)f->nty),
+                         (int)(ts[k] / ((size_t)f->ntx * f->nty))};
+            int n[3] = {f->sx, f->sy, f->sz};
+            for (int i = 0; i < 3; i++) {
+                tile_range(tt[i], n[i], &a0, &a1);
+                lo[i] = k == 0 || a0 < lo[i] ? a0 : lo[i];
+                hi[i] = k == 0 || a1 > hi[i] ? a1 : hi[i];
+            }
+        }
+        for (int i = 0; i < 3; i++) {
+            lo[i] -= c->fix_w;
+            hi[i] += c->fix_w;
+        }
+        clip_box(f, lo, hi, dec->lo, dec->hi);
+        if (c->n_fix < 8 && box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min)) {
+            c->n_fix++;
+            dec->act = DEC_BOX;
+            dec->tol = fast_box_tol(f);
+            dec->grow = 0;
+            return DF_OK;
+        }
+    }
+    dec->act = DEC_GLOBAL;
+    dec->tol = fast_global_tol(f);
+    return DF_OK;
+}
+
+/* verify mode, fast rule: from the same state, an exact solve (to 1e-3 tol_force);
+ * the estimate must cover the error of every spring that could decide
+ * (|f_exact - f| / estimate, springs within 0.3 F_c of the leader or of F_c),
+ * and the decision must be right to the stated bound: the broken spring within
+ * 2 eps of the exact maximum and above F_c - eps, a stop with no exact force
+ * above F_c + eps. */
+static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
+{
+    const double Fc = f->opt.F_c, eps = f->opt.tol_decision * Fc;
+    double *pos = lattice_positions(f->lat);
+    memcpy(f->save_pos, pos, 3 * f->nn * sizeof(double));
+    memcpy(f->save_force, f->force, f->nslots * sizeof(double));
+    double *est = malloc(f->ntiles * sizeof *est);
+    if (!est)
+        return df_error_set(e, DF_EMEM, "fracture: out of memory (verify)");
+    for (size_t t = 0; t < f->ntiles; t++)
+        est[t] = tile_error(f, t, NULL);
+    double m1f = dec->act == DEC_BREAK ? metric_of(f, f->force[dec->sid]) : Fc;
+    frac_stats keep = f->st;
+    double R_bg = f->R_bg;
+    int rc = frac_relax_global(f, 1e-3 * f->opt.tol_force, NULL, e);
+    if (rc) {
+        free(est);
+        return rc;
+    }
+    double mx;
+    frac_top(f, &mx);
+    keep.verify_checks++;
+    if (dec->act == DEC_BREAK) {
+        double fs = metric_of(f, f->force[dec->sid]);
+        if (fs < mx - 2 * eps || fs <= Fc - eps)
+            keep.verify_tol_viol++;
+    } else if (mx > Fc + eps)
+        keep.verify_tol_viol++;
+    for (size_t sid = 0; sid < f->nslots; sid++) {
+        double fo = metric_of(f, f->save_force[sid]);
+        if (!(fo > fmin(m1f, Fc) - 0.3 * Fc))
+            continue;
+        double dd = fabs(f->force[sid] - f->save_force[sid]);
+        int X, Y, Z, d;
+        lattice_spring_ends(f->lat, sid, &X, &Y, &Z, &d);
+        double r = dd / est[tile_of_node(f, X, Y, Z)];
+        if (fo > fmin(m1f, Fc) - 0.05 * Fc && r > keep.verify_max_ratio_comp)
+            keep.verify_max_ratio_comp = r;
+#ifdef FRAC_DEBUG
+        if (r > 1)
+            fprintf(stderr, "verify: sid %zu (%d,%d,%d) d%d f/Fc %.4f err %.3g est %.3g bg %.3g act %d m1/Fc %.4f\n", sid, X, Y, Z,
+                    d, fo / Fc, dd, est[tile_of_node(f, X, Y, Z)], f->opt.amp_global * R_bg, dec->act, m1f / Fc);
+#endif
+        if (r > keep.verify_max_ratio)
+            keep.verify_max_ratio = r;
+        if (dd > keep.verify_max_err)
+            keep.verify_max_err = dd;
+    }
+    free(est);
+    memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));
+    frac_refresh(f);
+    f->R_bg = R_bg;
+    keep.wall_scan = f->st.wall_scan;
+    f->st = keep;
+    return DF_OK;
+}
+
+/* A window solve that does not converge is finished by a global solve. */
+static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], double tol, double gtol, df_error *e)
+{
+    int rc = relax_box(f, lo, hi, tol, e);
+    if (rc != DF_ENUM)
+        return rc;
+    df_error_clear(e);
+    f->st.relax_global++;
+    if ((rc = frac_relax_global(f, gtol, NULL, e)))
+        return rc;
+    f->st.inner_global += relax_last_inner_iterations(f->solver);
+    return DF_OK;
+}
+
 int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_breaks, df_error *e)
 {
     const double Fc = f->opt.F_c, tol = f->opt.tol_force;
@@ -511,68 +960,53 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
         *n_breaks = n;
         return DF_OK;
     }
-    int have_box = 0, w = f->opt.window0;
-    int blo[3] = {0, 0, 0}, bhi[3] = {0, 0, 0};
-    size_t last = SIZE_MAX;
-    const double vol_max = f->opt.window_max_frac * (double)f->nn;
+    const int fast = f->opt.relax == RELAX_FAST;
+    cascade_ctx c = {0};
+    c.w = f->opt.window0;
+    c.last = SIZE_MAX;
+    c.fix_tile = SIZE_MAX;
     for (;;) {
-        double m1, m2;
-        size_t s1, s2;
-        global_top2(f, &m1, &s1, &m2, &s2);
-        double R = frac_max_residual(f);
-        int brk = m1 > Fc;
-        double target = tol;
-        if (brk) {
-            double gap = m1 - Fc;
-            if (m2 > Fc && m1 - m2 < gap)
-                gap = m1 - m2;
-            target = fmax(tol, f->opt.safety_c * gap);
+        frac_decision dec;
+        memset(&dec, 0, sizeof dec);
+        if (fast) {
+            if ((rc = decide_fast(f, &c, &dec, e)))
+                return rc;
+        } else
+            decide_certified(f, &c, &dec);
+        if (dec.act == DEC_STOP)
+            break;
+        if (dec.act == DEC_BOX) {
+            if (dec.grow)
+                f->st.window_grows++;
+            else
+                f->st.tile_fixes++;
+            if ((rc = relax_box_or_global(f, dec.lo, dec.hi, dec.tol, fast ? fast_global_tol(f) : tol, e)))
+                return rc;
+            continue;
         }
-#ifdef FRAC_DEBUG
-        fprintf(stderr, "casc m1/Fc=%.6f m2/Fc=%.6f R=%.3g target=%.3g shell=%.3g box=%d\n", m1 / Fc, m2 / Fc, R, target,
-                have_box ? shell_residual(f, blo, bhi) : -1.0, have_box);
-#endif
-        if (R > target) {
-            /* not certified: grow the window if its boundary is what is too large, else finish globally */
-            double sh = have_box ? shell_residual(f, blo, bhi) : 0.0;
-            if (have_box && sh > target) {
-                /* the boundary residual of a window of half-width w decays ~ w^-2
-                 * (measured, docs/fracture.md): jump to the predicted width */
-                int w2 = (int)ceil(1.2 * w * sqrt(sh / target));
-                if (w2 < 2 * w)
-                    w2 = 2 * w;
-                int lo[3], hi[3];
-                window(f, last, w2, lo, hi);
-                if (box_volume(lo, hi) <= vol_max && (lo[0] != blo[0] || lo[1] != blo[1] || lo[2] != blo[2] ||
-                                                      hi[0] != bhi[0] || hi[1] != bhi[1] || hi[2] != bhi[2])) {
-                    w = w2;
-                    memcpy(blo, lo, sizeof lo);
-                    memcpy(bhi, hi, sizeof hi);
-                    f->st.window_grows++;
-                    if ((rc = relax_box(f, blo, bhi, tol, e)))
-                        return rc;
-                    continue;
-                }
-            }
-            have_box = 0;
+        if (dec.act == DEC_GLOBAL) {
             f->st.relax_global++;
-            if ((rc = frac_relax_global(f, fmax(tol, 0.5 * target), NULL, e)))
+            c.n_fix = 0;
+            c.fix_tile = SIZE_MAX;
+            if ((rc = frac_relax_global(f, dec.tol, NULL, e)))
                 return rc;
             f->st.inner_global += relax_last_inner_iterations(f->solver);
             continue;
         }
-        if (!brk)
-            break; /* certified: R <= tol_force and no spring over F_c */
-        if (f->opt.verify && (rc = verify_decision(f, s1, R, e)))
+        /* DEC_BREAK */
+        if (f->opt.verify && (rc = fast ? verify_fast(f, &dec, e) : verify_decision(f, dec.sid, dec.estimate, e)))
             return rc;
-        if ((rc = do_break(f, s1, on_break, ctx, &E_before, e)))
+        if ((rc = do_break(f, dec.sid, on_break, ctx, &E_before, e)))
             return rc;
         n++;
-        last = s1;
-        w = f->opt.window0;
-        window(f, s1, w, blo, bhi);
-        have_box = 1;
-        if ((rc = relax_box(f, blo, bhi, tol, e)))
+        c.last = dec.sid;
+        c.w = fast ? f->opt.fast_window0 : f->opt.window0;
+        c.n_fix = 0;
+        c.fix_tile = SIZE_MAX;
+        window(f, dec.sid, c.w, c.blo, c.bhi);
+        c.have_box = 1;
+        if ((rc = fast ? relax_box_or_global(f, c.blo, c.bhi, fast_box_tol(f), fast_global_tol(f), e)
+                       : relax_box(f, c.blo, c.bhi, tol, e)))
             return rc;
         energy_after(f, E_before);
     }

@@ -16,22 +16,30 @@
 
 typedef struct frac_options {
     break_mode mode;   /* tension: k(|r|-a) > F_c; magnitude: |k(|r|-a)| > F_c */
-    relax_mode relax;  /* RELAX_FAST (local windows + gap rule) | RELAX_EXACT (global to tol_force per break) */
+    relax_mode relax;  /* RELAX_FAST (bounded force error) | RELAX_CERTIFIED (local windows + gap rule) |
+                        * RELAX_EXACT (global to tol_force per break) */
     stop_rule stop;    /* STOP_ENERGY (paper's rule) forces the global path with the energy criterion */
     double F_c;        /* critical force (lattice units) */
     double tol_force;  /* certification tolerance: max |F_alpha| */
     double tol_energy; /* relative energy change for STOP_ENERGY */
     long max_iter;     /* cap of one solve */
-    double safety_c;   /* decision accepted when max residual <= max(tol_force, safety_c * gap) */
+    double safety_c;   /* certified: decision accepted when max residual <= max(tol_force, safety_c * gap) */
+    double tol_decision; /* fast: bound on the force error of the springs a decision reads, x F_c */
+    double amp_global; /* fast: force error <= amp_global x the residual a global solve left (kappa_g) */
+    double amp_shell;  /* fast: ... + amp_shell x max over tiles of residual x decay(distance) */
+    double decay_len;  /* fast: decay(d) = 1 / (1 + d / decay_len), d in nodes */
+    int fast_window0;  /* fast: half-width of the window solved after a break */
+    double fast_window_min; /* fast: windows up to max(this many nodes, window_max_frac) before a global solve */
     int window0;       /* initial half-width of the local window around a broken spring (nodes) */
     double window_max_frac; /* a window larger than this fraction of the nodes is replaced by a global solve */
-    int verify;        /* 1: after every accepted fast decision, check it against an exact global solve */
+    int verify;        /* 1: after every accepted fast/certified decision, check it against an exact global solve */
     int check_energy;  /* 1: record energy before each break and after its re-equilibration */
     relax_method method; /* solver of every solve: RELAX_METHOD_FAST (default) | RELAX_METHOD_CG (the paper's
                           * Polak-Ribiere CG, for the energy-rule comparison in bench/) */
 } frac_options;
 
-/* Fill defaults from the run parameters (safety_c = 0.1, window0 = 3, window_max_frac = 0.1). */
+/* Fill defaults from the run parameters (safety_c = 0.1, window0 = 3, window_max_frac = 0.1,
+ * and the fast rule's amplifications, docs/fracture.md). */
 void frac_options_from_params(frac_options *o, const df_params *p);
 
 typedef struct frac_stats {
@@ -44,6 +52,12 @@ typedef struct frac_stats {
     long verify_checks;     /* decisions checked against an exact solve (verify = 1) */
     long verify_mismatch;   /* ... of which the exact solve picked another spring or yes/no */
     double verify_max_amp;  /* max over checks of max|f_exact - f_fast| / max residual */
+    double verify_max_ratio;/* fast: max over checks and springs within 0.3 F_c of the leader (or of F_c)
+                             * of |f_exact - f_fast| / error estimate */
+    double verify_max_ratio_comp; /* ... over the competitors: springs within 0.05 F_c */
+    double verify_max_err;  /* fast: max over checks and springs of |f_exact - f_fast| (lattice units) */
+    long verify_tol_viol;   /* fast: decisions wrong by more than the stated bound (see docs/fracture.md) */
+    long tile_fixes;        /* fast: window solves that reduce the error estimate near a competitor */
     long energy_checks;     /* breaks with energies recorded (check_energy = 1) */
     long energy_violations; /* ... where E(after break + relax) >= E(before) */
     double wall_box, wall_global, wall_scan; /* seconds in window solves, global solves, force/residual scans */
@@ -79,6 +93,12 @@ double frac_metric(const frac_state *f, size_t sid);
 double frac_force(const frac_state *f, size_t sid);
 /* Most loaded spring (ties: lowest id) and its metric; SIZE_MAX if none. */
 size_t frac_top(const frac_state *f, double *metric);
+/* fast: the tolerance a step's global solve needs for the decisions that follow it,
+ * from the most loaded spring of the previous step (cache): far below F_c a loose
+ * equilibrium decides "no break" as well as a tight one. tol_force otherwise. */
+double frac_step_tolerance(const frac_state *f);
+/* fast: the force-error estimate of spring sid in the current state (lattice units). */
+double frac_error_estimate(const frac_state *f, size_t sid);
 /* Max node residual |F_alpha| (cache). */
 double frac_max_residual(const frac_state *f);
 const frac_stats *frac_get_stats(const frac_state *f);

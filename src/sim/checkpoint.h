@@ -104,7 +104,7 @@ int ckpt_write(const struct sim *s, df_error *e);
  * run.threads excepted), the lattice size and the output files' sizes. Touches
  * nothing. On success d and p (the checkpoint's parameters, threads from params.ini)
  * are filled; every failure is DF_EINPUT with one line. */
-int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, df_error *e);
+int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, int relax_override, df_error *e);
 
 /* `dryfrac resume DIR`: ckpt_load_check, water replay from t = 0 compared bit
  * for bit with the stored theta_L, then the run state restored, cracks.tsv /
@@ -112,7 +112,12 @@ int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, df_error *e);
  * regenerated, and the time loop continued to t_end (sim_run + sim_finish).
  * A finished run: *finished = 1, DF_OK, nothing done. quiet: no progress line.
  * until_h (INFINITY: none): stop once the simulated time reaches it, with a
- * checkpoint and DF_OK (the run stays resumable). */
-int ckpt_resume(const char *dir, int quiet, double until_h, volatile sig_atomic_t *stop, int *finished, df_error *e);
+ * checkpoint and DF_OK (the run stays resumable).
+ * relax_override (-1: none): continue in another elastic.relax mode, named
+ * explicitly (params.ini is rewritten with it). Without it a checkpoint is
+ * continued only in its own mode; one written before the modes were split (no
+ * relax_modes counter), whose "fast" is today's "certified", is refused. */
+int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, volatile sig_atomic_t *stop,
+                int *finished, df_error *e);
 
 #endif

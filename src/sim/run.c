@@ -279,7 +279,7 @@ int sim_create(const df_params *p, const char *dir, struct sim **out, df_error *
         (rc = sim_flush(s, e)))
         goto fail;
     s->next_ckpt = 1;
-    progress_start(&s->pg, 0.0);
+    progress_start(&s->pg, 0.0, s->p.run.progress == PROGRESS_OFF, SIM_LOG_EVERY_H, 0.0);
     *out = s;
     return DF_OK;
 fail:
@@ -334,9 +334,12 @@ int sim_step(struct sim *s, df_error *e)
      * and the flag: all restored by a resume, so resumed runs stay bit-identical) */
     if (s->precond_switch_step >= 0 && (rc = relax_refresh_preconditioner(s->solver, e)))
         return rc;
+    s->wall_precond += progress_now() - t1;
+    /* fast rule: far below F_c a looser equilibrium decides "no break" alike */
+    const double tol_step = frac_step_tolerance(s->frac);
     predict_positions(s);
     relax_stats rs;
-    if ((rc = frac_relax_global(s->frac, p->elastic.tol_force, &rs, e)))
+    if ((rc = frac_relax_global(s->frac, tol_step, &rs, e)))
         return rc;
     s->n_relax_step++;
     s->step_iterations += rs.iterations;
@@ -361,7 +364,9 @@ int sim_step(struct sim *s, df_error *e)
     if (!s->quiet) {
         char label[160];
         snprintf(label, sizeof label, "t=%.1f/%.0f h breaks=%ld", t, p->time.t_end_h, s->n_breaks + s->n_initial);
-        progress_update(&s->pg, s->n_steps ? (double)k / (double)s->n_steps : 1.0, label);
+        double frac = s->n_steps ? (double)k / (double)s->n_steps : 1.0;
+        progress_update(&s->pg, frac, label);
+        progress_log(&s->pg, t, frac, label);
     }
     return DF_OK;
 }
@@ -456,6 +461,7 @@ int sim_finish(struct sim *s, df_error *e)
     fprintf(f, "inner_global_cascade\t%ld\nprecond_switch_step\t%ld\n", fs->inner_global, s->precond_switch_step);
     fprintf(f, "wall_s\t%.3f\nwall_water_s\t%.3f\nwall_step_relax_s\t%.3f\nwall_cascade_s\t%.3f\nwall_output_s\t%.3f\n", wall,
             s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
+    fprintf(f, "wall_precond_s\t%.3f\n", s->wall_precond);
     fprintf(f, "wall_box_s\t%.3f\nwall_global_s\t%.3f\nwall_scan_s\t%.3f\n", fs->wall_box, fs->wall_global, fs->wall_scan);
     if ((rc = outdir_close(f, "run_stats.tsv", e)))
         return rc;

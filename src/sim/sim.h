@@ -17,6 +17,9 @@
 #include "solve/relax.h"
 #include "water/water.h"
 
+/* log lines of a run whose stderr is not a terminal: one per this many simulated hours */
+#define SIM_LOG_EVERY_H 10.0
+
 #define SIM_DIR_MAX 4096
 
 /* Everything of a run. Fields marked [ckpt] are the state a checkpoint must
@@ -64,6 +67,7 @@ struct sim {
     long max_cascade;         /* [ckpt] largest number of breaks in one step */
     long precond_switch_step; /* [ckpt] step whose cascade switched the multigrid to the current Hessian; -1: not yet */
     double wall_water, wall_step_relax, wall_cascade, wall_output; /* [runtime] seconds */
+    double wall_precond; /* [runtime] seconds in the per-step multigrid rebuild (part of wall_step_relax) */
 
     progress pg;              /* [runtime] */
     volatile sig_atomic_t *stop; /* [runtime] set by SIGINT/SIGTERM handlers (may be NULL) */

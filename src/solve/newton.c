@@ -179,16 +179,10 @@ static void soa_xpby(const struct lattice *L, const float *z, float beta, float 
         q[i] = z[i] + beta * q[i];
 }
 
-static int is_full(const region *R, const struct lattice *L)
-{
-    return R->lo[0] == 0 && R->lo[1] == 0 && R->lo[2] == 0 && R->hi[0] == L->sx - 1 && R->hi[1] == L->sy - 1 &&
-           R->hi[2] == L->sz - 1;
-}
-
 int relax_newton_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
 {
     struct lattice *L = s->L;
-    if (!is_full(R, L))
+    if (!region_is_full(R, L))
         return relax_cg_region(s, R, opt, st, e);
     int rc = newton_prepare(s, e);
     if (rc)

@@ -13,6 +13,12 @@ typedef struct region {
 } region;
 
 void region_init(region *R, const struct lattice *L, const int lo[3], const int hi[3]);
+/* 1 if the region is the whole lattice. */
+static inline int region_is_full(const region *R, const struct lattice *L)
+{
+    return R->lo[0] == 0 && R->lo[1] == 0 && R->lo[2] == 0 && R->hi[0] == L->sx - 1 && R->hi[1] == L->sy - 1 &&
+           R->hi[2] == L->sz - 1;
+}
 double region_dot(const region *R, const double *a, const double *b);
 /* y = a*x + b*y on the box */
 void region_axpby(const region *R, double a, const double *x, double b, double *y);

@@ -30,7 +30,7 @@ int relax_create(lattice *lat, relax_solver **out, df_error *e)
     s->L = lat;
     size_t n3 = 3 * lattice_n_nodes(lat);
     s->n3 = n3;
-    double **v[] = {&s->g, &s->gt, &s->d, &s->x0};
+    double **v[] = {&s->g, &s->gt, &s->d, &s->x0, &s->br, &s->bp};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
         *v[i] = bigmem_alloc(n3 * sizeof(double));
         if (!*v[i]) {
@@ -58,6 +58,8 @@ void relax_free(relax_solver *s)
     bigmem_free(s->gt);
     bigmem_free(s->d);
     bigmem_free(s->x0);
+    bigmem_free(s->br);
+    bigmem_free(s->bp);
     free(s);
 }
 
@@ -216,7 +218,9 @@ static int solve_region(relax_solver *s, const region *R, const relax_options *o
         st = &tmp;
     memset(st, 0, sizeof *st);
     int rc;
-    if (opt->method == RELAX_METHOD_FAST)
+    if (opt->method == RELAX_METHOD_FAST && opt->box_newton && !region_is_full(R, s->L))
+        rc = relax_newton_box(s, R, opt, st, e);
+    else if (opt->method == RELAX_METHOD_FAST)
         rc = relax_newton_region(s, R, opt, st, e);
     else
         rc = relax_cg_region(s, R, opt, st, e);
@@ -259,4 +263,5 @@ void relax_options_from_params(const df_params *p, relax_options *opt)
     opt->tol_force = p->elastic.tol_force;
     opt->tol_energy = p->elastic.tol_energy;
     opt->max_iter = p->elastic.max_iter;
+    opt->box_newton = 0;
 }

@@ -24,6 +24,7 @@ typedef struct relax_options {
     double tol_force;     /* for STOP_FORCE */
     double tol_energy;    /* for STOP_ENERGY: relative energy change */
     long max_iter;
+    int box_newton;       /* FAST method, windows: Newton-CG (boxnewton.c) instead of nonlinear CG */
 } relax_options;
 
 typedef struct relax_solver relax_solver;

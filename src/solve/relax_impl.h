@@ -12,6 +12,7 @@ struct relax_solver {
     struct lattice *L;
     size_t n3;
     double *g, *gt, *d, *x0;         /* CG work vectors (3n) */
+    double *br, *bp;                 /* window Newton-CG vectors (3n; bp is zero outside a solve) */
     float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (3n, by component; newton_prepare) */
     double *ndx;                     /* the Newton step (3n, node by node) */
     float *hblk;                     /* Hessian blocks frozen per Newton step (lattice_hess_blocks) */
@@ -21,6 +22,8 @@ struct relax_solver {
 };
 
 int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
+/* Newton-CG on the free nodes of a window (boxnewton.c); nonlinear CG fallback. */
+int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
 int relax_newton_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
 /* The FAST method's workspace (Newton vectors, Hessian blocks, multigrid storage):
  * allocated once, by relax_create; idempotent. */
