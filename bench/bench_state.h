@@ -68,7 +68,8 @@ static inline void bench_state_load(const char *dir, bench_state *b)
     b->S = NULL;
     ckpt_data_init(&b->d);
     params_default(&b->p);
-    if (ckpt_load_check(dir, &b->d, &b->p, &e) || lattice_create(&b->p, &b->L, &e) || relax_create(b->L, &b->S, &e)) {
+    /* any mode: the benches read the state only */
+    if (ckpt_load_check(dir, &b->d, &b->p, RELAX_CERTIFIED, &e) || lattice_create(&b->p, &b->L, &e) || relax_create(b->L, &b->S, &e)) {
         fprintf(stderr, "%s\n", e.msg);
         exit(2);
     }
