@@ -82,8 +82,8 @@ int main(int argc, char **argv)
     const frac_stats *fs = frac_get_stats(s->frac);
     printf("%dx%dx%d to %g h seed %llu amp_shell %g decay_len %g tol_decision %g\n", nxy, nxy, nz, p.time.t_end_h,
            (unsigned long long)p.run.seed, o.amp_shell, o.decay_len, p.elastic.tol_decision);
-    printf("breaks %ld checks %ld wrong_beyond_bound %ld max_err/estimate: competitors (0.05 F_c) %.3f, within 0.3 F_c "
-           "%.3f; max_err/F_c %.4g\n",
+    printf("breaks %ld checks %ld wrong_beyond_bound %ld max_err/estimate: within 3 eps of the threshold %.3f, within 0.3 F_c "
+           "%.3f; max_err/F_c (within 3 eps) %.4g\n",
            fs->breaks, fs->verify_checks, fs->verify_tol_viol, fs->verify_max_ratio_comp, fs->verify_max_ratio,
            fs->verify_max_err / p.elastic.F_c);
     printf("steps %ld invariant_violations %ld max(f/F_c - 1) at tol_force equilibrium %.4g\n", steps, inv_viol,

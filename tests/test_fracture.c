@@ -150,8 +150,8 @@ static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec
               st->verify_checks);
         CHECK(st->verify_max_ratio_comp < 1.0, "error estimate exceeded: max |f_exact - f| / estimate = %.3g",
               st->verify_max_ratio_comp);
-        printf("  verify (fast): %ld decisions, %ld wrong beyond the bound, max |df|/estimate %.3g (competitors), "
-               "%.3g (within 0.3 F_c), max |df| %.3g F_c\n",
+        printf("  verify (fast): %ld decisions, %ld wrong beyond the bound, max |df|/estimate %.3g (within 3 eps of "
+               "the threshold), %.3g (within 0.3 F_c), max |df| there %.3g F_c\n",
                st->verify_checks, st->verify_tol_viol, st->verify_max_ratio_comp, st->verify_max_ratio,
                st->verify_max_err / p.elastic.F_c);
     } else if (verify) {

@@ -92,7 +92,10 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->amp_global = 3.0;
     o->amp_shell = 2.0;
     o->decay_len = 3.0;
-    o->fast_window0 = 3;
+    o->fast_window0 = 5; /* 20^3: 12 248 window solves, 79 s, against 16 124 and 102 s with 3 */
+    /* windows up to max(window_max_frac of the nodes, 4096 nodes), then a global
+     * solve (at 20^3 a quarter of the lattice made 3461 global solves instead of
+     * ~900, half of it 1268 but larger, dearer windows: both runs slower) */
     o->fast_window_min = 4096;
     o->window0 = 3;
     o->window_max_frac = 0.1;
@@ -857,12 +860,13 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
     return DF_OK;
 }
 
-/* verify mode, fast rule: from the same state, an exact solve (to 1e-3 tol_force);
- * the estimate must cover the error of every spring that could decide
- * (|f_exact - f| / estimate, springs within 0.3 F_c of the leader or of F_c),
- * and the decision must be right to the stated bound: the broken spring within
- * 2 eps of the exact maximum and above F_c - eps, a stop with no exact force
- * above F_c + eps. */
+/* verify mode, fast rule: from the same state, an exact solve (to 1e-3 tol_force).
+ * The decision must be right to the stated bound (eps = tol_decision F_c): a break
+ * of spring s1 needs |f_exact(s1) - f(s1)| <= eps and no exact force above
+ * f(s1) + eps; a stop needs no exact force above F_c + eps. The estimate is
+ * checked where it decides: |f_exact - f| / estimate over the springs within
+ * 3 eps of the threshold (verify_max_ratio_comp), and reported, as a diagnostic,
+ * over those within 0.3 F_c of it (verify_max_ratio). */
 static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
 {
     const double Fc = f->opt.F_c, eps = f->opt.tol_decision * Fc;
@@ -874,7 +878,7 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
         return df_error_set(e, DF_EMEM, "fracture: out of memory (verify)");
     for (size_t t = 0; t < f->ntiles; t++)
         est[t] = tile_error(f, t, NULL);
-    double m1f = dec->act == DEC_BREAK ? metric_of(f, f->force[dec->sid]) : Fc;
+    const double thr = (dec->act == DEC_BREAK ? metric_of(f, f->force[dec->sid]) : Fc) + eps;
     frac_stats keep = f->st;
     double R_bg = f->R_bg;
     int rc = frac_relax_global(f, 1e-3 * f->opt.tol_force, NULL, e);
@@ -885,31 +889,31 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
     double mx;
     frac_top(f, &mx);
     keep.verify_checks++;
-    if (dec->act == DEC_BREAK) {
-        double fs = metric_of(f, f->force[dec->sid]);
-        if (fs < mx - 2 * eps || fs <= Fc - eps)
-            keep.verify_tol_viol++;
-    } else if (mx > Fc + eps)
-        keep.verify_tol_viol++;
+    int wrong = mx > thr;
+    if (dec->act == DEC_BREAK && fabs(f->force[dec->sid] - f->save_force[dec->sid]) > eps)
+        wrong = 1;
+    keep.verify_tol_viol += wrong;
     for (size_t sid = 0; sid < f->nslots; sid++) {
         double fo = metric_of(f, f->save_force[sid]);
-        if (!(fo > fmin(m1f, Fc) - 0.3 * Fc))
+        if (!(fo > thr - 0.3 * Fc))
             continue;
         double dd = fabs(f->force[sid] - f->save_force[sid]);
         int X, Y, Z, d;
         lattice_spring_ends(f->lat, sid, &X, &Y, &Z, &d);
         double r = dd / est[tile_of_node(f, X, Y, Z)];
-        if (fo > fmin(m1f, Fc) - 0.05 * Fc && r > keep.verify_max_ratio_comp)
-            keep.verify_max_ratio_comp = r;
+        if (fo > thr - 3 * eps) {
+            if (r > keep.verify_max_ratio_comp)
+                keep.verify_max_ratio_comp = r;
+            if (dd > keep.verify_max_err)
+                keep.verify_max_err = dd;
+        }
 #ifdef FRAC_DEBUG
         if (r > 1)
-            fprintf(stderr, "verify: sid %zu (%d,%d,%d) d%d f/Fc %.4f err %.3g est %.3g bg %.3g act %d m1/Fc %.4f\n", sid, X, Y, Z,
-                    d, fo / Fc, dd, est[tile_of_node(f, X, Y, Z)], f->opt.amp_global * R_bg, dec->act, m1f / Fc);
+            fprintf(stderr, "verify: sid %zu (%d,%d,%d) d%d f/Fc %.4f err %.3g est %.3g bg %.3g act %d thr/Fc %.4f\n", sid, X,
+                    Y, Z, d, fo / Fc, dd, est[tile_of_node(f, X, Y, Z)], f->opt.amp_global * R_bg, dec->act, thr / Fc);
 #endif
         if (r > keep.verify_max_ratio)
             keep.verify_max_ratio = r;
-        if (dd > keep.verify_max_err)
-            keep.verify_max_err = dd;
     }
     free(est);
     memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));

@@ -52,10 +52,10 @@ typedef struct frac_stats {
     long verify_checks;     /* decisions checked against an exact solve (verify = 1) */
     long verify_mismatch;   /* ... of which the exact solve picked another spring or yes/no */
     double verify_max_amp;  /* max over checks of max|f_exact - f_fast| / max residual */
-    double verify_max_ratio;/* fast: max over checks and springs within 0.3 F_c of the leader (or of F_c)
-                             * of |f_exact - f_fast| / error estimate */
-    double verify_max_ratio_comp; /* ... over the competitors: springs within 0.05 F_c */
-    double verify_max_err;  /* fast: max over checks and springs of |f_exact - f_fast| (lattice units) */
+    double verify_max_ratio;/* fast: max over checks and springs within 0.3 F_c of the decision's threshold
+                             * of |f_exact - f_fast| / error estimate (a diagnostic) */
+    double verify_max_ratio_comp; /* ... over the springs within 3 tol_decision F_c of it, where it decides */
+    double verify_max_err;  /* fast: max |f_exact - f_fast| over those springs (lattice units) */
     long verify_tol_viol;   /* fast: decisions wrong by more than the stated bound (see docs/fracture.md) */
     long tile_fixes;        /* fast: window solves that reduce the error estimate near a competitor */
     long energy_checks;     /* breaks with energies recorded (check_energy = 1) */
