@@ -924,6 +924,19 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
     return DF_OK;
 }
 
+/* A global solve inside a cascade, counted as such. */
+static int cascade_global(frac_state *f, double tol, df_error *e)
+{
+    double t0 = progress_now();
+    f->st.relax_global++;
+    int rc = frac_relax_global(f, tol, NULL, e);
+    f->st.wall_global_cascade += progress_now() - t0;
+    if (rc)
+        return rc;
+    f->st.inner_global += relax_last_inner_iterations(f->solver);
+    return DF_OK;
+}
+
 /* A window solve that does not converge is finished by a global solve. */
 static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], double tol, double gtol, df_error *e)
 {
@@ -931,11 +944,7 @@ static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], 
     if (rc != DF_ENUM)
         return rc;
     df_error_clear(e);
-    f->st.relax_global++;
-    if ((rc = frac_relax_global(f, gtol, NULL, e)))
-        return rc;
-    f->st.inner_global += relax_last_inner_iterations(f->solver);
-    return DF_OK;
+    return cascade_global(f, gtol, e);
 }
 
 int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_breaks, df_error *e)
@@ -955,10 +964,8 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
             if ((rc = do_break(f, s1, on_break, ctx, &E_before, e)))
                 return rc;
             n++;
-            f->st.relax_global++;
-            if ((rc = frac_relax_global(f, tol, NULL, e)))
+            if ((rc = cascade_global(f, tol, e)))
                 return rc;
-            f->st.inner_global += relax_last_inner_iterations(f->solver);
             energy_after(f, E_before);
         }
         *n_breaks = n;
@@ -989,12 +996,10 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
             continue;
         }
         if (dec.act == DEC_GLOBAL) {
-            f->st.relax_global++;
             c.n_fix = 0;
             c.fix_tile = SIZE_MAX;
-            if ((rc = frac_relax_global(f, dec.tol, NULL, e)))
+            if ((rc = cascade_global(f, dec.tol, e)))
                 return rc;
-            f->st.inner_global += relax_last_inner_iterations(f->solver);
             continue;
         }
         /* DEC_BREAK */

@@ -61,6 +61,7 @@ typedef struct frac_stats {
     long energy_checks;     /* breaks with energies recorded (check_energy = 1) */
     long energy_violations; /* ... where E(after break + relax) >= E(before) */
     double wall_box, wall_global, wall_scan; /* seconds in window solves, global solves, force/residual scans */
+    double wall_global_cascade; /* seconds in the global solves of cascades (part of wall_global) */
 } frac_stats;
 
 typedef struct frac_state frac_state;
