@@ -301,7 +301,7 @@ static inline __attribute__((always_inline)) void hess_scalars(double kk, double
 /* One row of springs of direction d: nodes base+X0 .. base+X0+m-1 (two-pass:
  * vectorisable spring loop into row buffers, then the two scatter loops). */
 static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
-                         const double *v, double *y, double *fx, double *fy, double *fz, double *ee)
+                         const double *v, const float *G, double *y, double *fx, double *fy, double *fz, double *ee)
 {
     const long off = L->off[d];
     const double kd = L->k[d];
@@ -335,6 +335,20 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
             fy[t] = c1 * uy + c2 * dy;
             fz[t] = c1 * uz + c2 * dz;
         }
+    } else if (op == LAT_OP_BLK) {
+        /* the frozen block B = c1 I + g g^T of lattice_hess_blocks(_box), masked */
+        const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
+        const size_t n = L->n;
+        const float *g0 = G + (LAT_HB * (size_t)d) * n + i0, *g1 = g0 + n, *g2 = g1 + n, *g3 = g2 + n;
+        for (int t = 0; t < m; t++) {
+            double ux = vj[3 * t] - vi[3 * t], uy = vj[3 * t + 1] - vi[3 * t + 1], uz = vj[3 * t + 2] - vi[3 * t + 2];
+            double msk = (double)(1 - br[t]);
+            double c1 = msk * (double)g0[t], wx = g1[t], wy = g2[t], wz = g3[t];
+            double wu = msk * (wx * ux + wy * uy + wz * uz);
+            fx[t] = c1 * ux + wu * wx;
+            fy[t] = c1 * uy + wu * wy;
+            fz[t] = c1 * uz + wu * wz;
+        }
     } else {
         const double *vi = v + 3 * i0, *vj = v + 3 * (size_t)((long)i0 + off);
         const int *o = LAT_DIR[d];
@@ -363,7 +377,7 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
     return e;
 }
 
-static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v,
+static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v, const float *G,
                            double *y, const int lo[3], const int hi[3])
 {
     double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW], ee[LAT_MAXROW];
@@ -384,12 +398,12 @@ static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, 
             continue;
         double a = L->rest[d * L->sz + Z];
         for (int Y = r0[1]; Y <= r1[1]; Y++)
-            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, y, fx, fy, fz, ee);
+            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, G, y, fx, fy, fz, ee);
     }
     return e;
 }
 
-static double kernel_driver(const lattice *L, lat_op op, const double *x, const double *v, double *y,
+static double kernel_driver(const lattice *L, lat_op op, const double *x, const double *v, const float *G, double *y,
                             const int lo[3], const int hi[3])
 {
     int glo[3], ghi[3];
@@ -411,7 +425,7 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, const 
         for (int col = 0; col < 3; col++) {
 #pragma omp for schedule(static)
             for (int Z = z0 + col; Z <= z1; Z += 3)
-                ep[Z] = plane_kernel(L, op, Z, x, v, y, lo, hi);
+                ep[Z] = plane_kernel(L, op, Z, x, v, G, y, lo, hi);
         }
     }
     double e = 0.0;
@@ -423,7 +437,12 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, const 
 double lat_kernel(const lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
                   const int hi[3])
 {
-    return kernel_driver(L, op, x, v, y, lo, hi);
+    return kernel_driver(L, op, x, v, NULL, y, lo, hi);
+}
+
+void lat_kernel_blocks(const lattice *L, const float *G, const double *v, double *y, const int lo[3], const int hi[3])
+{
+    kernel_driver(L, LAT_OP_BLK, NULL, v, G, y, lo, hi);
 }
 
 size_t lattice_hess_block_floats(const lattice *L) { return LAT_HB * (size_t)LAT_NDIR * L->n; }
@@ -432,11 +451,37 @@ size_t lattice_hess_block_floats(const lattice *L) { return LAT_HB * (size_t)LAT
  * restored spring needs no new block), stored by component: G[(LAT_HB d + c) n + i]
  * for slot (d, i); invalid slots are not written (zero from the allocation). Rows
  * of valid slots are contiguous in X: the loop vectorises, square root included. */
-void lattice_hess_blocks(const lattice *L, const double *x, float *G)
+/* The blocks of one run of m slots of direction d from node (X0, Y, Z). */
+static void hess_block_run(const lattice *L, const double *x, float *G, int d, int X0, int Y, int Z, int m)
 {
     const size_t n = L->n;
-    const int sz = L->sz;
     const float gnf = L->exact_hessian ? 0.0f : 1.0f;
+    const float kf = (float)L->k[d], af = (float)L->rest[d * L->sz + Z];
+    const size_t i0 = lattice_node(L, X0, Y, Z);
+    float *restrict g0 = G + (LAT_HB * (size_t)d) * n + i0, *restrict g1 = g0 + n, *restrict g2 = g1 + n,
+                    *restrict g3 = g2 + n;
+    const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + L->off[d]);
+    for (int t = 0; t < m; t++) {
+        /* the spring vector in double (differences of positions ~N), the
+         * rest in single precision: c1 = k(1 - a/l) keeps an absolute error
+         * ~1e-7 k, far below what the inner CG's operator needs */
+        const float r0 = (float)(xj[3 * t] - xi[3 * t]), r1 = (float)(xj[3 * t + 1] - xi[3 * t + 1]),
+                    r2 = (float)(xj[3 * t + 2] - xi[3 * t + 2]);
+        const float l = sqrtf(r0 * r0 + r1 * r1 + r2 * r2);
+        const float il = 1.0f / (l + (float)(l == 0.0f));
+        float c = kf * (1.0f - af * il);
+        c += gnf * (0.5f * (c + fabsf(c)) - c); /* Gauss-Newton: max(0, c) */
+        const float w = sqrtf(kf - c) * il;     /* sqrt((k - c1)/l^2); k - c1 = k a/l >= 0 */
+        g0[t] = c;
+        g1[t] = w * r0;
+        g2[t] = w * r1;
+        g3[t] = w * r2;
+    }
+}
+
+void lattice_hess_blocks(const lattice *L, const double *x, float *G)
+{
+    const int sz = L->sz;
 #pragma omp parallel for schedule(static)
     for (int Z = 0; Z < sz; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {
@@ -444,32 +489,33 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
             lat_dir_range(L, d, lo, hi);
             if (Z < lo[2] || Z > hi[2])
                 continue;
-            const float kf = (float)L->k[d], af = (float)L->rest[d * sz + Z];
-            const long off = L->off[d];
-            const int m = hi[0] - lo[0] + 1;
-            for (int Y = lo[1]; Y <= hi[1]; Y++) {
-                const size_t i0 = lattice_node(L, lo[0], Y, Z);
-                float *restrict g0 = G + (LAT_HB * (size_t)d) * n + i0, *restrict g1 = g0 + n, *restrict g2 = g1 + n,
-                                *restrict g3 = g2 + n;
-                const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
-                for (int t = 0; t < m; t++) {
-                    /* the spring vector in double (differences of positions ~N), the
-                     * rest in single precision: c1 = k(1 - a/l) keeps an absolute error
-                     * ~1e-7 k, far below what the inner CG's operator needs */
-                    const float r0 = (float)(xj[3 * t] - xi[3 * t]), r1 = (float)(xj[3 * t + 1] - xi[3 * t + 1]),
-                                r2 = (float)(xj[3 * t + 2] - xi[3 * t + 2]);
-                    const float l = sqrtf(r0 * r0 + r1 * r1 + r2 * r2);
-                    const float il = 1.0f / (l + (float)(l == 0.0f));
-                    float c = kf * (1.0f - af * il);
-                    c += gnf * (0.5f * (c + fabsf(c)) - c); /* Gauss-Newton: max(0, c) */
-                    const float w = sqrtf(kf - c) * il; /* sqrt((k - c1)/l^2); k - c1 = k a/l >= 0 */
-                    g0[t] = c;
-                    g1[t] = w * r0;
-                    g2[t] = w * r1;
-                    g3[t] = w * r2;
-                }
-            }
+            for (int Y = lo[1]; Y <= hi[1]; Y++)
+                hess_block_run(L, x, G, d, lo[0], Y, Z, hi[0] - lo[0] + 1);
         }
+}
+
+/* The blocks for the springs with at least one end in box [lo,hi] (the springs
+ * lat_kernel visits for that box); other slots are not touched. */
+void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const int lo[3], const int hi[3])
+{
+    for (int d = 0; d < LAT_NDIR; d++) {
+        const int *o = LAT_DIR[d];
+        int dlo[3], dhi[3], r0[3], r1[3];
+        lat_dir_range(L, d, dlo, dhi);
+        for (int c = 0; c < 3; c++) {
+            r0[c] = lo[c] - (o[c] > 0 ? o[c] : 0);
+            r1[c] = hi[c] - (o[c] < 0 ? o[c] : 0);
+            if (r0[c] < dlo[c])
+                r0[c] = dlo[c];
+            if (r1[c] > dhi[c])
+                r1[c] = dhi[c];
+        }
+        if (r0[0] > r1[0] || r0[1] > r1[1] || r0[2] > r1[2])
+            continue;
+        for (int Z = r0[2]; Z <= r1[2]; Z++)
+            for (int Y = r0[1]; Y <= r1[1]; Y++)
+                hess_block_run(L, x, G, d, r0[0], Y, Z, r1[0] - r0[0] + 1);
+    }
 }
 
 /* One term of the block product for the m nodes of a run: the spring whose block is

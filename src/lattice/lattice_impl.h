@@ -39,7 +39,7 @@ static inline void lat_dir_range(const struct lattice *L, int d, int lo[3], int 
 }
 
 /* Kernel operations of the plane/direction driver. */
-typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2 } lat_op;
+typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2, LAT_OP_BLK = 3 } lat_op;
 
 /* Matrix-free driver over springs with at least one end in box [lo,hi]
  * (already clipped). GRAD: y = dE/dr at x (returns energy of those springs).
@@ -50,6 +50,11 @@ typedef enum { LAT_OP_GRAD = 0, LAT_OP_HESS = 1, LAT_OP_K0 = 2 } lat_op;
  * thread count. */
 double lat_kernel(const struct lattice *L, lat_op op, const double *x, const double *v, double *y, const int lo[3],
                   const int hi[3]);
+
+/* y = B v on box [lo,hi] as lat_kernel's HESS, with the Hessian frozen as the blocks G
+ * of lattice_hess_blocks(_box) (no square root or division per product). */
+void lat_kernel_blocks(const struct lattice *L, const float *G, const double *v, double *y, const int lo[3],
+                       const int hi[3]);
 
 /* y = K0 u (reference stiffness), gather form, full lattice. */
 void lat_k0_apply(const struct lattice *L, const double *u, double *y);

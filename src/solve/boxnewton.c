@@ -1,10 +1,11 @@
 /* boxnewton.c — equilibrium of the free nodes of a window (the others fixed):
  * Newton steps whose linear systems H dx = -g are solved by CG restricted to the
- * box, with the matrix-free spring Hessian of lat_kernel (LAT_OP_HESS, the
- * clamped Gauss-Newton form: positive semi-definite). A window after a break is a
- * small perturbation of an equilibrium, so one Newton step nearly always meets
- * the tolerance, and each CG iteration costs one Hessian product instead of the
- * two to three gradients of a nonlinear-CG line search. Falls back to the
+ * box, with the spring Hessian (the clamped Gauss-Newton form: positive
+ * semi-definite) frozen per Newton step as one block per spring of the box
+ * (lattice_hess_blocks_box). A window after a break is a small perturbation of an
+ * equilibrium, so one Newton step nearly always meets the tolerance, and each CG
+ * iteration costs one block product — no square root or division — instead of
+ * the two to three gradients of a nonlinear-CG line search. Falls back to the
  * nonlinear CG (relax_cg_region) when a Newton step does not reduce the residual. */
 #include <math.h>
 #include <string.h>
@@ -42,11 +43,12 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
         region_axpby(R, -1.0, g, 0.0, r); /* r = -g, dx = 0, p = r */
         region_axpby(R, 0.0, r, 0.0, dx);
         region_copy(R, r, p);
+        lattice_hess_blocks_box(L, x, s->bblk, R->lo, R->hi);
         double rr = region_dot(R, r, r);
         for (int k = 0; k < BOX_CG_MAX; k++) {
             /* p is zero outside the box (kept so between solves): the product sees
              * fixed neighbours */
-            lat_kernel(L, LAT_OP_HESS, x, p, Hp, R->lo, R->hi);
+            lat_kernel_blocks(L, s->bblk, p, Hp, R->lo, R->hi);
             double pHp = region_dot(R, p, Hp);
             if (!(pHp > 0.0) || !(rr > 0.0))
                 break;
