@@ -17,6 +17,7 @@
  * after every break. The values are stored in checkpoints: never renumber. */
 typedef enum { RELAX_FAST = 0, RELAX_EXACT = 1, RELAX_CERTIFIED = 2 } relax_mode;
 typedef enum { PROGRESS_AUTO = 0, PROGRESS_OFF = 1 } progress_mode;
+typedef enum { SOLVER_NEWTON = 0, SOLVER_CG = 1 } solver_kind;
 typedef enum { STOP_FORCE = 0, STOP_ENERGY = 1 } stop_rule;
 typedef enum { PRECOND_AUTO = 0, PRECOND_CURRENT = 1, PRECOND_REFERENCE = 2 } precond_mode;
 typedef enum { BREAK_TENSION = 0, BREAK_MAGNITUDE = 1 } break_mode;
@@ -54,6 +55,7 @@ typedef struct elastic_params {
     relax_mode relax; /* fast (bounded force error) | certified (gap rule) | exact (global every break) */
     double tol_decision; /* fast: error bound of the forces a decision reads, in units of F_c */
     stop_rule stop;   /* force (default) | energy (paper: relative energy change) */
+    solver_kind solver; /* newton (Newton-multigrid, default) | cg (the paper's Polak-Ribiere CG) */
     double tol_energy;/* relative energy change for stop = energy (paper: 1e-4) */
     int max_iter;     /* iteration cap of one equilibrium solve */
     precond_mode precond; /* run's multigrid: auto (switch to current past precond_switch_inner) | current | reference (K0) */

@@ -99,7 +99,7 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->fast_window_min = 4096;
     o->window0 = 3;
     o->window_max_frac = 0.1;
-    o->method = RELAX_METHOD_FAST;
+    o->method = p->elastic.solver == SOLVER_CG ? RELAX_METHOD_CG : RELAX_METHOD_FAST;
 }
 
 int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, frac_state **out, df_error *e)
