@@ -1,5 +1,6 @@
 /* test_relax.c — equilibrium solver (eqnEne minimised, eq. 3 forces -> 0):
- * free shrinkage under uniform theta, fast method vs plain PR-CG, box solves,
+ * free shrinkage under uniform theta, fast method vs plain PR-CG, box solves (nonlinear
+ * CG and the window Newton-CG: the same box equilibrium),
  * fragments and floppy nodes, symmetries, thread invariance. */
 #include <omp.h>
 #include <stdlib.h>
@@ -9,6 +10,7 @@
 #include "fixture.h"
 #include "lattice/lattice.h"
 #include "solve/relax.h"
+#include "solve/relax_impl.h" /* the window solver's direction vector */
 
 
 static relax_options opts(relax_method m, double tol)
@@ -68,20 +70,26 @@ int main(void)
         CHECK_CLOSE(E[0], E[1], 1e-9, 0);
     }
 
-    /* box solve: nodes outside stay fixed, box residual converges */
-    {
+    /* box solve, nonlinear CG and the window Newton-CG (boxnewton.c): nodes outside
+     * stay fixed, the box residual converges, both reach the same box equilibrium,
+     * and the Newton-CG's zero-padded direction is zero again afterwards */
+    double *xbox[2] = {NULL, NULL};
+    for (int m = 0; m < 2; m++) {
         lattice *L = fixture_lattice(10, 10, 10);
         relax_solver *s;
         relax_create(L, &s, &e);
         fixture_sigmoid_theta(L, 3.0);
-        relax_options o = opts(RELAX_METHOD_CG, 1e-8);
+        relax_options o = opts(m ? RELAX_METHOD_FAST : RELAX_METHOD_CG, 1e-8);
+        o.box_newton = m;
         size_t n3 = 3 * lattice_n_nodes(L);
         double *x0 = malloc(sizeof(double) * n3);
         memcpy(x0, lattice_positions(L), sizeof(double) * n3);
         int lo[3] = {2, 3, 0}, hi[3] = {6, 7, 4};
         int rc = relax_solve_box(s, lo, hi, &o, &st, &e);
-        CHECK(rc == DF_OK, "box: %s", e.msg);
+        CHECK(rc == DF_OK, "box (%s): %s", m ? "Newton-CG" : "CG", e.msg);
         CHECK(lattice_max_residual_box(L, lo, hi) <= 1e-8, "box residual %.3g", lattice_max_residual_box(L, lo, hi));
+        printf("box 5x5x5 %s: %ld iterations, %ld gradients, res %.3g\n", m ? "Newton-CG" : "nonlinear CG",
+               st.iterations, st.gradient_evals, st.max_residual);
         const double *x = lattice_positions_const(L);
         int moved_out = 0, moved_in = 0;
         for (int Z = 0; Z <= 10; Z++)
@@ -96,9 +104,26 @@ int main(void)
                         moved_out += mv;
                 }
         CHECK(moved_out == 0 && moved_in > 0, "box: moved in %d out %d", moved_in, moved_out);
-        free(x0);
+        if (m) {
+            double pmax = 0;
+            for (size_t i = 0; i < n3; i++)
+                pmax = fmax(pmax, fabs(s->bp[i]));
+            CHECK(pmax == 0.0, "the window CG direction is not zero after the solve (%.3g)", pmax);
+        }
+        xbox[m] = x0;
+        memcpy(x0, x, sizeof(double) * n3);
         relax_free(s);
         lattice_free(L);
     }
+    {
+        /* the same equilibrium: positions agree to ~ residual / stiffness */
+        double dmax = 0;
+        for (size_t i = 0; i < 3 * 11 * 11 * 11; i++)
+            dmax = fmax(dmax, fabs(xbox[0][i] - xbox[1][i]));
+        CHECK(dmax < 1e-6, "Newton-CG and nonlinear CG box equilibria differ by %.3g", dmax);
+        printf("box equilibria agree to %.3g\n", dmax);
+    }
+    free(xbox[0]);
+    free(xbox[1]);
     CHECK_DONE("test_relax");
 }

@@ -377,23 +377,31 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
     return e;
 }
 
+/* Start-node range [r0,r1] of the springs of direction d with at least one end in
+ * box [lo,hi] (and the far end inside the lattice). */
+static void box_dir_range(const lattice *L, int d, const int lo[3], const int hi[3], int r0[3], int r1[3])
+{
+    const int *o = LAT_DIR[d];
+    int dlo[3], dhi[3];
+    lat_dir_range(L, d, dlo, dhi);
+    for (int c = 0; c < 3; c++) {
+        r0[c] = lo[c] - (o[c] > 0 ? o[c] : 0);
+        r1[c] = hi[c] - (o[c] < 0 ? o[c] : 0);
+        if (r0[c] < dlo[c])
+            r0[c] = dlo[c];
+        if (r1[c] > dhi[c])
+            r1[c] = dhi[c];
+    }
+}
+
 static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v, const float *G,
                            double *y, const int lo[3], const int hi[3])
 {
     double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW], ee[LAT_MAXROW];
     double e = 0.0;
     for (int d = 0; d < LAT_NDIR; d++) {
-        const int *o = LAT_DIR[d];
-        int dlo[3], dhi[3], r0[3], r1[3];
-        lat_dir_range(L, d, dlo, dhi);
-        for (int c = 0; c < 3; c++) {
-            r0[c] = lo[c] - (o[c] > 0 ? o[c] : 0);
-            r1[c] = hi[c] - (o[c] < 0 ? o[c] : 0);
-            if (r0[c] < dlo[c])
-                r0[c] = dlo[c];
-            if (r1[c] > dhi[c])
-                r1[c] = dhi[c];
-        }
+        int r0[3], r1[3];
+        box_dir_range(L, d, lo, hi, r0, r1);
         if (Z < r0[2] || Z > r1[2] || r0[0] > r1[0])
             continue;
         double a = L->rest[d * L->sz + Z];
@@ -499,17 +507,8 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
 void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const int lo[3], const int hi[3])
 {
     for (int d = 0; d < LAT_NDIR; d++) {
-        const int *o = LAT_DIR[d];
-        int dlo[3], dhi[3], r0[3], r1[3];
-        lat_dir_range(L, d, dlo, dhi);
-        for (int c = 0; c < 3; c++) {
-            r0[c] = lo[c] - (o[c] > 0 ? o[c] : 0);
-            r1[c] = hi[c] - (o[c] < 0 ? o[c] : 0);
-            if (r0[c] < dlo[c])
-                r0[c] = dlo[c];
-            if (r1[c] > dhi[c])
-                r1[c] = dhi[c];
-        }
+        int r0[3], r1[3];
+        box_dir_range(L, d, lo, hi, r0, r1);
         if (r0[0] > r1[0] || r0[1] > r1[1] || r0[2] > r1[2])
             continue;
         for (int Z = r0[2]; Z <= r1[2]; Z++)
