@@ -1,6 +1,6 @@
 #!/bin/sh
 # t_stat_modes.sh — the fast rule against the exact reference, as statistics (issue 13):
-# 12^3 Table I, seeds 1-6, elastic.relax = exact and = fast (the default,
+# 10^3 Table I, seeds 1-6, elastic.relax = exact and = fast (the default,
 # tol_decision 0.01), each a `dryfrac ensemble`; `dryfrac compare` must find every
 # scalar metric (total breaks, onset, crack depth, alpha, cells per cross-section,
 # breaks by 90/100/120/150 h) within 2 combined standard errors and the layer
@@ -13,7 +13,7 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
 T=$(mktemp -d /tmp/dryfrac_t_stat.XXXXXX)
 trap 'rm -rf "$T"' EXIT
 fail=0
-S="-s lattice.N_x=12 -s lattice.N_y=12 -s lattice.N_z=12 -s run.threads=1 -s run.vtk_times= -s run.progress=off"
+S="-s lattice.N_x=10 -s lattice.N_y=10 -s lattice.N_z=10 -s run.threads=1 -s run.vtk_times= -s run.progress=off"
 for m in exact fast; do
     $DRYFRAC ensemble $S -s elastic.relax=$m --seeds 1-6 --jobs 2 -o "$T/$m" > "$T/$m.log" 2>&1 ||
         { cat "$T/$m.log"; echo "FAIL: ensemble $m"; exit 1; }

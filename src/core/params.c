@@ -385,12 +385,23 @@ int params_validate(const df_params *p, df_error *e)
     return DF_OK;
 }
 
+/* The shortest %g text that reads back as the same double (0.05, not
+ * 0.050000000000000003): params.ini and --help stay readable and exact. */
+static void shortest_double(double v, char *buf, size_t n)
+{
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(buf, n, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            return;
+    }
+}
+
 static void format_value(const key_desc *k, const df_params *p, char *buf, size_t n)
 {
     const char *base = (const char *)p + k->offset;
     switch (k->type) {
     case K_DBL:
-        snprintf(buf, n, "%.17g", *(const double *)base);
+        shortest_double(*(const double *)base, buf, n);
         break;
     case K_INT:
         snprintf(buf, n, "%d", *(const int *)base);
@@ -413,8 +424,11 @@ static void format_value(const key_desc *k, const df_params *p, char *buf, size_
     case K_LIST: {
         size_t used = 0;
         buf[0] = '\0';
-        for (int i = 0; i < p->run.n_vtk_times && used < n; i++)
-            used += (size_t)snprintf(buf + used, n - used, "%s%.17g", i ? "," : "", p->run.vtk_times_h[i]);
+        for (int i = 0; i < p->run.n_vtk_times && used < n; i++) {
+            char one[32];
+            shortest_double(p->run.vtk_times_h[i], one, sizeof one);
+            used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? "," : "", one);
+        }
         break;
     }
     }
