@@ -3,7 +3,7 @@
 # their standard errors (issue 13: the decision rules side by side): per ensemble the
 # t_h = T rows of ENS/ensemble_depth.tsv (mean and s.e. of the cumulative broken springs
 # per layer over the seeds), written as data beside the PNG with the gnuplot script.
-# usage: bench/plot_validation.sh OUT.png TITLE T_H LABEL1 ENS1 [LABEL2 ENS2 ...]
+# usage: bench/plot_validation.sh OUT.png TITLE T_H LABEL1 ENS1 [LABEL2 ENS2 ...]   (env XMAX: depth range [cm])
 OUT=$1; TITLE=$2; T=$3; shift 3
 [ -n "$OUT" ] && [ $# -ge 2 ] || { echo "usage: $0 OUT.png TITLE T_H LABEL ENS [LABEL ENS ...]"; exit 2; }
 base=${OUT%.png}
@@ -26,6 +26,7 @@ set xlabel 'depth z [cm]'
 set ylabel 'broken springs per layer at t = $T h (mean ± s.e.)'
 set key top right
 set grid
+set xrange [0:${XMAX:-*}]
 plot $plot
 GP
 (cd "$(dirname "$OUT")" && gnuplot "$(basename "$base").gp")

@@ -1,0 +1,9 @@
+set terminal pngcairo size 900,600 font ",11"
+set output 'depth_20.png'
+set title "20^3 Table I, 8 seeds per rule: final broken springs per layer"
+set xlabel 'depth z [cm]'
+set ylabel 'broken springs per layer at t = 200 h (mean ± s.e.)'
+set key top right
+set grid
+set xrange [0:1.6]
+plot 'depth_20.1.tsv' using ($1 + 0.004 * (1 - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title 'exact (8 seeds)', 'depth_20.2.tsv' using ($1 + 0.004 * (2 - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title 'certified (8 seeds)', 'depth_20.3.tsv' using ($1 + 0.004 * (3 - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title 'fast, tol 0.01 F_c (default) (8 seeds)', 'depth_20.4.tsv' using ($1 + 0.004 * (4 - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title 'fast, tol 0.03 F_c (8 seeds)', 'depth_20.5.tsv' using ($1 + 0.004 * (5 - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title 'fast, tol 0.1 F_c (8 seeds)'
