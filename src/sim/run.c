@@ -332,7 +332,8 @@ int sim_step(struct sim *s, df_error *e)
      * directions and K0 models the Hessian poorly: rebuild the multigrid on the
      * Hessian at the step's start (positions of step k, rest lengths of step k+1,
      * and the flag: all restored by a resume, so resumed runs stay bit-identical) */
-    if (s->precond_switch_step >= 0 && (rc = relax_refresh_preconditioner(s->solver, e)))
+    if (s->precond_switch_step >= 0 && p->elastic.precond != PRECOND_REFERENCE &&
+        (rc = relax_refresh_preconditioner(s->solver, e)))
         return rc;
     s->wall_precond += progress_now() - t1;
     /* fast rule: far below F_c a looser equilibrium decides "no break" alike */
