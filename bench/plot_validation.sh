@@ -15,7 +15,8 @@ while [ $# -ge 2 ]; do
         > "$base.$i.tsv"
     [ -s "$base.$i.tsv" ] || { echo "no rows at t_h = $T in $2/ensemble_depth.tsv"; exit 2; }
     n=$(awk -F'\t' 'NR > 2 && $2 == '"$T"' { print $5; exit }' "$2/ensemble_depth.tsv")
-    plot="$plot${plot:+, }'$(basename "$base").$i.tsv' using (\$1 + 0.004 * ($i - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title '$1 ($n seeds)'"
+    label=$(printf '%s' "$1" | sed "s/'/''/g") # a quote inside a gnuplot string is doubled
+    plot="$plot${plot:+, }'$(basename "$base").$i.tsv' using (\$1 + 0.004 * ($i - 1)):2:3 with yerrorlines lw 1.5 pt 7 ps 0.6 title '$label ($n seeds)'"
     shift 2
 done
 cat > "$base.gp" <<GP
