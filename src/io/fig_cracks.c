@@ -383,7 +383,9 @@ static int fig_crack_d(const char *dir, const char *fd, int *made, df_error *e)
         return -1;
     fprintf(f, "set terminal pngcairo enhanced size 900,650 font 'DejaVu Sans,12'\n%s", FIGC_TERM);
     fprintf(f, "set output 'crack_d.png'\nset logscale xy\nset xlabel 'z [cm]'\n"
-               "set ylabel 'cumulative broken springs per cross-section'\nset key bottom left\n"
+               "set ylabel 'cumulative broken springs per cross-section'\n"
+               /* the key below the plot: inside, its sample point read as a data point */
+               "set key outside right top box\n"
                "set title 'Fig. crack\\_d: final state, power law fitted from the peak to 10%% of it'\nset samples 400\n");
     fprintf(f, "plot %s\n", plots);
     if (outdir_close(f, "crack_d.gp", e) || fig_run_gnuplot(fd, "crack_d", e))
