@@ -158,12 +158,16 @@ d="$T/until"
 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
 wait_lines "$d" 30
 kill -TERM $pid; wait $pid
-$DRYFRAC resume "$d" --until 12.5 > "$d.out1" 2>&1; rc=$?
-[ $rc -eq 0 ] || die "--until 12.5: exit $rc ($(cat "$d.out1"))"
-[ -e "$d/run_stats.tsv" ] && die "--until 12.5: run_stats.tsv written although the run is not finished"
+# the first leg ends wherever the SIGTERM caught it: the chunks are set from there
+t0=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+u1=$(awk -v t="$t0" 'BEGIN { print t + 2.5 }'); u2=$(awk -v t="$u1" 'BEGIN { print t + 5 }')
+awk -v u="$u2" 'BEGIN { exit !(u < 30) }' || die "--until: the first leg ran to t = $t0 h before the SIGTERM (too far)"
+$DRYFRAC resume "$d" --until "$u1" > "$d.out1" 2>&1; rc=$?
+[ $rc -eq 0 ] || die "--until $u1: exit $rc ($(cat "$d.out1"))"
+[ -e "$d/run_stats.tsv" ] && die "--until $u1: run_stats.tsv written although the run is not finished"
 t=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
-[ "$t" = "12.5" ] || die "--until 12.5: checkpoint at t = '$t'"
-$DRYFRAC resume "$d" --until 20 > /dev/null 2>&1 || die "--until 20 failed"
+awk -v t="$t" -v u="$u1" 'BEGIN { exit !(t == u) }' || die "--until $u1: checkpoint at t = '$t'"
+$DRYFRAC resume "$d" --until "$u2" > /dev/null 2>&1 || die "--until $u2 failed"
 $DRYFRAC resume "$d" > /dev/null 2>&1 || die "final resume after --until failed"
 same_run "$T/ref" "$d" "--until chunks"
 $DRYFRAC resume "$d" --until x > /dev/null 2>&1; [ $? -eq 2 ] || die "--until x: not exit 2"
