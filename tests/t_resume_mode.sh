@@ -11,7 +11,7 @@ T=$(mktemp -d /tmp/dryfrac_t_resume_mode.XXXXXX)
 trap 'rm -rf "$T"' EXIT
 fail=0
 die() { echo "FAIL: $*"; fail=1; }
-P="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s water.E_p=0.03 -s time.t_end_h=40 -s time.dt_h=0.5
+P="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s water.E_p=0.03 -s time.t_end_h=120 -s time.dt_h=0.5
    -s run.threads=1 -s run.vtk_times= -s run.progress=off"
 $DRYFRAC run $P -o "$T/a" > /dev/null 2>&1 &
 pid=$!
