@@ -847,14 +847,20 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
             hi[i] += c->fix_w;
         }
         clip_box(f, lo, hi, dec->lo, dec->hi);
-        if (c->n_fix < 8 && box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min)) {
+        const int small = box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min);
+        if (c->n_fix < 8 && small) {
             c->n_fix++;
             dec->act = DEC_BOX;
             dec->tol = fast_box_tol(f);
             dec->grow = 0;
             return DF_OK;
         }
-    }
+        if (small)
+            f->st.global_cap++;
+        else
+            f->st.global_size++;
+    } else
+        f->st.global_need++;
     dec->act = DEC_GLOBAL;
     dec->tol = fast_global_tol(f);
     return DF_OK;

@@ -58,6 +58,9 @@ typedef struct frac_stats {
     double verify_max_err;  /* fast: max |f_exact - f_fast| over those springs (lattice units) */
     long verify_tol_viol;   /* fast: decisions wrong by more than the stated bound (see docs/fracture.md) */
     long tile_fixes;        /* fast: window solves that reduce the error estimate near a competitor */
+    long global_need;       /* fast: global solves because the residual a global solve left was too large */
+    long global_cap;        /* fast: ... because eight fixing windows did not suffice */
+    long global_size;       /* fast: ... because the fixing window would have been too large */
     long energy_checks;     /* breaks with energies recorded (check_energy = 1) */
     long energy_violations; /* ... where E(after break + relax) >= E(before) */
     double wall_box, wall_global, wall_scan; /* seconds in window solves, global solves, force/residual scans */
