@@ -575,6 +575,10 @@ int ckpt_write(const struct sim *s, df_error *e)
             (rc = ckpt_add_counter(&d, "frac_window_grows", fb->window_grows + fs->window_grows, e)) ||
             (rc = ckpt_add_counter(&d, "frac_iterations", fb->iterations + fs->iterations, e)) ||
             (rc = ckpt_add_counter(&d, "frac_inner_global", fb->inner_global + fs->inner_global, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_tile_fixes", fb->tile_fixes + fs->tile_fixes, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_global_need", fb->global_need + fs->global_need, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_global_cap", fb->global_cap + fs->global_cap, e)) ||
+            (rc = ckpt_add_counter(&d, "frac_global_size", fb->global_size + fs->global_size, e)) ||
             (rc = ckpt_add_counter(&d, "precond_switch_step", s->precond_switch_step, e)) ||
             /* the mode names mean fast (bounded error) | exact | certified (gap rule) */
             (rc = ckpt_add_counter(&d, "relax_modes", 2, e)))
@@ -788,6 +792,14 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
         s->frac_base.iterations = (long)v;
     if (!ckpt_get_counter(&d, "frac_inner_global", &v, NULL))
         s->frac_base.inner_global = (long)v;
+    if (!ckpt_get_counter(&d, "frac_tile_fixes", &v, NULL))
+        s->frac_base.tile_fixes = (long)v;
+    if (!ckpt_get_counter(&d, "frac_global_need", &v, NULL))
+        s->frac_base.global_need = (long)v;
+    if (!ckpt_get_counter(&d, "frac_global_cap", &v, NULL))
+        s->frac_base.global_cap = (long)v;
+    if (!ckpt_get_counter(&d, "frac_global_size", &v, NULL))
+        s->frac_base.global_size = (long)v;
     /* absent from checkpoints older than the switch: not switched */
     s->precond_switch_step = ckpt_get_counter(&d, "precond_switch_step", &v, NULL) ? -1 : (long)v;
     int64_t off = 0;

@@ -448,6 +448,10 @@ int sim_finish(struct sim *s, df_error *e)
     fsum.window_grows += s->frac_base.window_grows;
     fsum.iterations += s->frac_base.iterations;
     fsum.inner_global += s->frac_base.inner_global;
+    fsum.tile_fixes += s->frac_base.tile_fixes;
+    fsum.global_need += s->frac_base.global_need;
+    fsum.global_cap += s->frac_base.global_cap;
+    fsum.global_size += s->frac_base.global_size;
     const frac_stats *fs = &fsum;
     FILE *f = outdir_open(s->dir, "run_stats.tsv", "w", e);
     if (!f)
@@ -462,8 +466,8 @@ int sim_finish(struct sim *s, df_error *e)
     fprintf(f, "inner_global_cascade\t%ld\nprecond_switch_step\t%ld\n", fs->inner_global, s->precond_switch_step);
     fprintf(f, "wall_s\t%.3f\nwall_water_s\t%.3f\nwall_step_relax_s\t%.3f\nwall_cascade_s\t%.3f\nwall_output_s\t%.3f\n", wall,
             s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
-    fprintf(f, "tile_fixes\t%ld\nglobal_need\t%ld\nglobal_cap\t%ld\nglobal_size\t%ld\n", fs->tile_fixes, fs->global_need,
-            fs->global_cap, fs->global_size);
+    fprintf(f, "tile_fixes\t%ld\nglobal_need\t%ld\nglobal_cap\t%ld\nglobal_size\t%ld\n", fs->tile_fixes,
+            fs->global_need, fs->global_cap, fs->global_size);
     fprintf(f, "wall_precond_s\t%.3f\nwall_global_cascade_s\t%.3f\n", s->wall_precond,
             fs->wall_global_cascade + s->frac_base.wall_global_cascade);
     fprintf(f, "wall_box_s\t%.3f\nwall_global_s\t%.3f\nwall_scan_s\t%.3f\n", fs->wall_box, fs->wall_global, fs->wall_scan);
