@@ -569,20 +569,13 @@ int ckpt_write(const struct sim *s, df_error *e)
 #undef ADD_COUNTER
     {
         const frac_stats *fs = frac_get_stats(s->frac), *fb = &s->frac_base;
-        if ((rc = ckpt_add_counter(&d, "frac_breaks", fb->breaks + fs->breaks, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_relax_box", fb->relax_box + fs->relax_box, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_relax_global", fb->relax_global + fs->relax_global, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_window_grows", fb->window_grows + fs->window_grows, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_iterations", fb->iterations + fs->iterations, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_inner_global", fb->inner_global + fs->inner_global, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_tile_fixes", fb->tile_fixes + fs->tile_fixes, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_global_need", fb->global_need + fs->global_need, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_global_cap", fb->global_cap + fs->global_cap, e)) ||
-            (rc = ckpt_add_counter(&d, "frac_global_size", fb->global_size + fs->global_size, e)) ||
+#define ADD_FRAC_COUNTER(c) || (rc = ckpt_add_counter(&d, "frac_" #c, fb->c + fs->c, e))
+        if (0 SIM_FRAC_COUNTERS(ADD_FRAC_COUNTER) ||
             (rc = ckpt_add_counter(&d, "precond_switch_step", s->precond_switch_step, e)) ||
             /* the mode names mean fast (bounded error) | exact | certified (gap rule) */
             (rc = ckpt_add_counter(&d, "relax_modes", 2, e)))
             goto out;
+#undef ADD_FRAC_COUNTER
     }
     /* the step predictor's state (sim.h): the previous equilibrium only when it is used */
     if ((rc = ckpt_add_counter(&d, "predict_ok", s->predict_ok, e)) ||
@@ -780,26 +773,11 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     SIM_COUNTERS(GET_COUNTER)
 #undef GET_COUNTER
     /* cascade counters so far (reported in run_stats.tsv as base + new) */
-    if (!ckpt_get_counter(&d, "frac_breaks", &v, NULL))
-        s->frac_base.breaks = (long)v;
-    if (!ckpt_get_counter(&d, "frac_relax_box", &v, NULL))
-        s->frac_base.relax_box = (long)v;
-    if (!ckpt_get_counter(&d, "frac_relax_global", &v, NULL))
-        s->frac_base.relax_global = (long)v;
-    if (!ckpt_get_counter(&d, "frac_window_grows", &v, NULL))
-        s->frac_base.window_grows = (long)v;
-    if (!ckpt_get_counter(&d, "frac_iterations", &v, NULL))
-        s->frac_base.iterations = (long)v;
-    if (!ckpt_get_counter(&d, "frac_inner_global", &v, NULL))
-        s->frac_base.inner_global = (long)v;
-    if (!ckpt_get_counter(&d, "frac_tile_fixes", &v, NULL))
-        s->frac_base.tile_fixes = (long)v;
-    if (!ckpt_get_counter(&d, "frac_global_need", &v, NULL))
-        s->frac_base.global_need = (long)v;
-    if (!ckpt_get_counter(&d, "frac_global_cap", &v, NULL))
-        s->frac_base.global_cap = (long)v;
-    if (!ckpt_get_counter(&d, "frac_global_size", &v, NULL))
-        s->frac_base.global_size = (long)v;
+#define GET_FRAC_COUNTER(c)                            \
+    if (!ckpt_get_counter(&d, "frac_" #c, &v, NULL)) \
+        s->frac_base.c = (long)v;
+    SIM_FRAC_COUNTERS(GET_FRAC_COUNTER)
+#undef GET_FRAC_COUNTER
     /* absent from checkpoints older than the switch: not switched */
     s->precond_switch_step = ckpt_get_counter(&d, "precond_switch_step", &v, NULL) ? -1 : (long)v;
     int64_t off = 0;

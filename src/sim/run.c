@@ -443,15 +443,9 @@ int sim_finish(struct sim *s, df_error *e)
     if (rc)
         return rc;
     frac_stats fsum = *frac_get_stats(s->frac); /* + counters from before a resume */
-    fsum.relax_box += s->frac_base.relax_box;
-    fsum.relax_global += s->frac_base.relax_global;
-    fsum.window_grows += s->frac_base.window_grows;
-    fsum.iterations += s->frac_base.iterations;
-    fsum.inner_global += s->frac_base.inner_global;
-    fsum.tile_fixes += s->frac_base.tile_fixes;
-    fsum.global_need += s->frac_base.global_need;
-    fsum.global_cap += s->frac_base.global_cap;
-    fsum.global_size += s->frac_base.global_size;
+#define ADD_BASE(c) fsum.c += s->frac_base.c;
+    SIM_FRAC_COUNTERS(ADD_BASE)
+#undef ADD_BASE
     const frac_stats *fs = &fsum;
     FILE *f = outdir_open(s->dir, "run_stats.tsv", "w", e);
     if (!f)

@@ -17,6 +17,11 @@
 #include "solve/relax.h"
 #include "water/water.h"
 
+/* The frac_stats fields a checkpoint carries, as counters "frac_<field>" (in this order). */
+#define SIM_FRAC_COUNTERS(X)                                                                                \
+    X(breaks) X(relax_box) X(relax_global) X(window_grows) X(iterations) X(inner_global) X(tile_fixes)     \
+    X(global_need) X(global_cap) X(global_size)
+
 /* log lines of a run whose stderr is not a terminal: one per this many simulated hours */
 #define SIM_LOG_EVERY_H 10.0
 
@@ -80,7 +85,8 @@ struct sim {
     double *x_prev;           /* [ckpt if predict_ok] equilibrium positions of the previous step */
     int predict_ok;           /* [ckpt] 1: x_prev holds step k-1 and step k had no breaks */
     frac_stats frac_base;     /* [ckpt] cascade counters from before a resume (issue 5): run_stats.tsv
-                               * and checkpoints report frac_base + frac_get_stats(frac) */
+                               * and checkpoints report frac_base + frac_get_stats(frac)
+                               * for the fields of SIM_FRAC_COUNTERS */
 };
 
 /* Time of the end of step k: min(k*dt_h, t_end_h). */
