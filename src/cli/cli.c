@@ -186,11 +186,15 @@ int cli_parse(int argc, char **argv, const char *cmd, unsigned flags, cli_opts *
                 return df_error_set(e, DF_EINPUT, "--until '%s': must be a time in hours >= 0", argv[i]);
             o->until_h = v;
         } else if (!strcmp(a, "--relax") && (flags & CLI_RELAX)) {
+            /* the key table of params.c parses the mode names: one list of them */
             const char *m = argv[++i];
-            o->relax = !strcmp(m, "fast") ? RELAX_FAST : !strcmp(m, "exact") ? RELAX_EXACT
-                                                          : !strcmp(m, "certified") ? RELAX_CERTIFIED : -1;
-            if (o->relax < 0)
+            char as[128];
+            df_params tmp;
+            df_error sub;
+            params_default(&tmp);
+            if (snprintf(as, sizeof as, "elastic.relax=%s", m) >= (int)sizeof as || params_set(&tmp, as, &sub))
                 return df_error_set(e, DF_EINPUT, "--relax '%s': must be fast, exact or certified", m);
+            o->relax = (int)tmp.elastic.relax;
         } else if (a[0] != '-' && (flags & CLI_POS) && !o->positional)
             o->positional = a;
         else if (a[0] == '-')
