@@ -280,11 +280,28 @@ static void update_planes(frac_state *f, int Z0, int Z1)
     }
 }
 
-/* Node range [lo,hi] of tile index i along an axis of n nodes. */
-static inline void tile_range(int i, int n, int *lo, int *hi)
+/* Tile numbering: t = tx + ntx (ty + nty tz), X-fastest like the nodes. */
+static inline size_t tile_index(const frac_state *f, int tx, int ty, int tz)
 {
-    *lo = i * FRAC_TILE;
-    *hi = *lo + FRAC_TILE - 1 < n - 1 ? *lo + FRAC_TILE - 1 : n - 1;
+    return (size_t)tx + (size_t)f->ntx * ((size_t)ty + (size_t)f->nty * (size_t)tz);
+}
+
+static inline void tile_coords(const frac_state *f, size_t t, int tt[3])
+{
+    tt[0] = (int)(t % (size_t)f->ntx);
+    tt[1] = (int)(t / (size_t)f->ntx % (size_t)f->nty);
+    tt[2] = (int)(t / ((size_t)f->ntx * f->nty));
+}
+
+/* Node box [lo,hi] of tile t. */
+static void tile_box(const frac_state *f, size_t t, int lo[3], int hi[3])
+{
+    int tt[3], n[3] = {f->sx, f->sy, f->sz};
+    tile_coords(f, t, tt);
+    for (int i = 0; i < 3; i++) {
+        lo[i] = tt[i] * FRAC_TILE;
+        hi[i] = lo[i] + FRAC_TILE - 1 < n[i] - 1 ? lo[i] + FRAC_TILE - 1 : n[i] - 1;
+    }
 }
 
 /* Max metric (spring, lowest id on ties) and max residual of tile t. A NaN
@@ -292,12 +309,9 @@ static inline void tile_range(int i, int n, int *lo, int *hi)
  * cascade fails instead of passing over a spring the solver lost. */
 static void tile_scan(frac_state *f, size_t t)
 {
-    int tx = (int)(t % (size_t)f->ntx), ty = (int)(t / (size_t)f->ntx % (size_t)f->nty),
-        tz = (int)(t / ((size_t)f->ntx * f->nty));
-    int x0, x1, y0, y1, z0, z1;
-    tile_range(tx, f->sx, &x0, &x1);
-    tile_range(ty, f->sy, &y0, &y1);
-    tile_range(tz, f->sz, &z0, &z1);
+    int lo[3], hi[3];
+    tile_box(f, t, lo, hi);
+    const int x0 = lo[0], x1 = hi[0], y0 = lo[1], y1 = hi[1], z0 = lo[2], z1 = hi[2];
     double m1 = -INFINITY, rmax = 0;
     size_t s1 = SIZE_MAX;
     for (int Z = z0; Z <= z1; Z++)
@@ -335,7 +349,7 @@ static void update_tiles(frac_state *f, const int a[3], const int b[3])
 #pragma omp parallel for schedule(static) if ((size_t)n * FRAC_TILE * FRAC_TILE * FRAC_TILE > LAT_PAR_NODES)
     for (int i = 0; i < n; i++) {
         int tx = t0x + i % nx, ty = t0y + i / nx % ny, tz = t0z + i / (nx * ny);
-        tile_scan(f, (size_t)tx + (size_t)f->ntx * ((size_t)ty + (size_t)f->nty * (size_t)tz));
+        tile_scan(f, tile_index(f, tx, ty, tz));
     }
 }
 
@@ -540,13 +554,31 @@ static double box_volume(const int lo[3], const int hi[3])
 
 /* verify mode: compare the fast decision (break s_fast, yes) against an exact
  * global solve from the same state; restore the state afterwards. */
+/* verify mode: keep the state (positions, forces, stats, R_bg) and solve it
+ * globally to tol; verify_restore puts it back, with the checks recorded in keep. */
+static int verify_solve(frac_state *f, double tol, frac_stats *keep, double *R_bg, df_error *e)
+{
+    memcpy(f->save_pos, lattice_positions(f->lat), 3 * f->nn * sizeof(double));
+    memcpy(f->save_force, f->force, f->nslots * sizeof(double));
+    *keep = f->st;
+    *R_bg = f->R_bg;
+    return frac_relax_global(f, tol, NULL, e);
+}
+
+static void verify_restore(frac_state *f, frac_stats *keep, double R_bg)
+{
+    memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));
+    frac_refresh(f);
+    f->R_bg = R_bg;
+    keep->wall_scan = f->st.wall_scan;
+    f->st = *keep;
+}
+
 static int verify_decision(frac_state *f, size_t s_fast, double R_fast, df_error *e)
 {
-    double *pos = lattice_positions(f->lat);
-    memcpy(f->save_pos, pos, 3 * f->nn * sizeof(double));
-    memcpy(f->save_force, f->force, f->nslots * sizeof(double));
-    frac_stats keep = f->st;
-    int rc = frac_relax_global(f, f->opt.tol_force, NULL, e);
+    frac_stats keep;
+    double R_bg;
+    int rc = verify_solve(f, f->opt.tol_force, &keep, &R_bg, e);
     if (rc)
         return rc;
     double m1;
@@ -562,10 +594,7 @@ static int verify_decision(frac_state *f, size_t s_fast, double R_fast, df_error
         keep.verify_mismatch++;
     if (R_fast > 0 && maxdiff / R_fast > keep.verify_max_amp)
         keep.verify_max_amp = maxdiff / R_fast;
-    memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));
-    frac_refresh(f);
-    keep.wall_scan = f->st.wall_scan;
-    f->st = keep;
+    verify_restore(f, &keep, R_bg);
     return DF_OK;
 }
 
@@ -690,8 +719,9 @@ static inline int tile_gap(int i, int j)
 
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
-    const int tx = (int)(t % (size_t)f->ntx), ty = (int)(t / (size_t)f->ntx % (size_t)f->nty),
-              tz = (int)(t / ((size_t)f->ntx * f->nty));
+    int tt[3];
+    tile_coords(f, t, tt);
+    const int tx = tt[0], ty = tt[1], tz = tt[2];
     const double A = f->opt.amp_shell, lam = f->opt.decay_len;
     double best = 0;
     size_t bs = t;
@@ -720,14 +750,7 @@ static double tile_error(const frac_state *f, size_t t, size_t *src)
 
 static size_t tile_of_node(const frac_state *f, int X, int Y, int Z)
 {
-    return (size_t)(X / FRAC_TILE) + (size_t)f->ntx * ((size_t)(Y / FRAC_TILE) + (size_t)f->nty * (size_t)(Z / FRAC_TILE));
-}
-
-double frac_error_estimate(const frac_state *f, size_t sid)
-{
-    int X, Y, Z, d;
-    lattice_spring_ends(f->lat, sid, &X, &Y, &Z, &d);
-    return tile_error(f, tile_of_node(f, X, Y, Z), NULL);
+    return tile_index(f, X / FRAC_TILE, Y / FRAC_TILE, Z / FRAC_TILE);
 }
 
 /* The bound a decision must meet: tol_decision F_c, less what a solve to
@@ -830,21 +853,13 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
             c->fix_tile = wt;
             c->fix_w = f->opt.window0;
         }
-        int lo[3], hi[3], a0, a1;
-        size_t ts[2] = {wt, wsrc};
-        for (int k = 0; k < 2; k++) {
-            int tt[3] = {(int)(ts[k] % (size_t)f->ntx), (int)(ts[k] / (size_t)f->ntx % (size_t)f->nty),
-                         (int)(ts[k] / ((size_t)f->ntx * f->nty))};
-            int n[3] = {f->sx, f->sy, f->sz};
-            for (int i = 0; i < 3; i++) {
-                tile_range(tt[i], n[i], &a0, &a1);
-                lo[i] = k == 0 || a0 < lo[i] ? a0 : lo[i];
-                hi[i] = k == 0 || a1 > hi[i] ? a1 : hi[i];
-            }
-        }
+        /* the two tiles' bounding box, grown by the margin */
+        int lo[3], hi[3], slo[3], shi[3];
+        tile_box(f, wt, lo, hi);
+        tile_box(f, wsrc, slo, shi);
         for (int i = 0; i < 3; i++) {
-            lo[i] -= c->fix_w;
-            hi[i] += c->fix_w;
+            lo[i] = (slo[i] < lo[i] ? slo[i] : lo[i]) - c->fix_w;
+            hi[i] = (shi[i] > hi[i] ? shi[i] : hi[i]) + c->fix_w;
         }
         clip_box(f, lo, hi, dec->lo, dec->hi);
         const int small = box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min);
@@ -876,18 +891,15 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
 static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
 {
     const double Fc = f->opt.F_c, eps = f->opt.tol_decision * Fc;
-    double *pos = lattice_positions(f->lat);
-    memcpy(f->save_pos, pos, 3 * f->nn * sizeof(double));
-    memcpy(f->save_force, f->force, f->nslots * sizeof(double));
     double *est = malloc(f->ntiles * sizeof *est);
     if (!est)
         return df_error_set(e, DF_EMEM, "fracture: out of memory (verify)");
     for (size_t t = 0; t < f->ntiles; t++)
         est[t] = tile_error(f, t, NULL);
     const double thr = (dec->act == DEC_BREAK ? metric_of(f, f->force[dec->sid]) : Fc) + eps;
-    frac_stats keep = f->st;
-    double R_bg = f->R_bg;
-    int rc = frac_relax_global(f, 1e-3 * f->opt.tol_force, NULL, e);
+    frac_stats keep;
+    double R_bg;
+    int rc = verify_solve(f, 1e-3 * f->opt.tol_force, &keep, &R_bg, e);
     if (rc) {
         free(est);
         return rc;
@@ -922,11 +934,7 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
             keep.verify_max_ratio = r;
     }
     free(est);
-    memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));
-    frac_refresh(f);
-    f->R_bg = R_bg;
-    keep.wall_scan = f->st.wall_scan;
-    f->st = keep;
+    verify_restore(f, &keep, R_bg);
     return DF_OK;
 }
 

@@ -101,8 +101,6 @@ size_t frac_top(const frac_state *f, double *metric);
  * from the most loaded spring of the previous step (cache): far below F_c a loose
  * equilibrium decides "no break" as well as a tight one. tol_force otherwise. */
 double frac_step_tolerance(const frac_state *f);
-/* fast: the force-error estimate of spring sid in the current state (lattice units). */
-double frac_error_estimate(const frac_state *f, size_t sid);
 /* Max node residual |F_alpha| (cache). */
 double frac_max_residual(const frac_state *f);
 const frac_stats *frac_get_stats(const frac_state *f);
