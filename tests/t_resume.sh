@@ -195,14 +195,20 @@ wait $pid || die "the running run failed after the refused attempts"
 same_run "$T/ref" "$d" "run next to refused resume/run --force"
 echo "busy directory: resume and run --force refused while a run writes it"
 
-# 7. elastic.precond = current: the multigrid is rebuilt on the Hessian at every step
-#    start once cracking has begun (the switch step is checkpointed); SIGTERM at two
-#    points and a 2-thread leg resume bit for bit; the breaks are those of the
-#    default (reference-K0) run, the preconditioner does not change the physics here
-PC="$P -s elastic.precond=current"
+# 7. elastic.precond = current: the multigrid is rebuilt on the Hessian at a step
+#    start every 3 steps here once cracking has begun (the switch step, the last
+#    rebuild's step and geometry are checkpointed; between rebuilds it follows the
+#    breaks); SIGTERM at two points and a 2-thread leg resume bit for bit; the
+#    breaks are those of the default (reference-K0) run, the preconditioner does not
+#    change the physics here
+PC="$P -s elastic.precond=current -s elastic.precond_rebuild_steps=3"
 $DRYFRAC run $PC -o "$T/pcref" 2>"$T/pcref.err" || die "precond=current: run failed: $(tail -1 "$T/pcref.err")"
 sw=$(awk '$1 == "precond_switch_step" { print $2 }' "$T/pcref/run_stats.tsv")
 [ -n "$sw" ] && [ "$sw" -ge 0 ] || die "precond=current: no switch recorded (precond_switch_step '$sw')"
+nreb=$(awk '$1 == "precond_rebuilds" { print $2 }' "$T/pcref/run_stats.tsv")
+steps=$(awk '$1 == "steps" { print $2 }' "$T/pcref/run_stats.tsv")
+[ -n "$nreb" ] && [ "$nreb" -gt 2 ] && [ $((3 * nreb)) -le $((steps - sw + 3)) ] ||
+    die "precond=current: $nreb rebuilds from step $sw to $steps, not one per 3 steps"
 # same springs at the same steps in the same order (force_over_Fc may differ in its last digits)
 cut -f1-8 "$T/ref/cracks.tsv" > "$T/x.a"; cut -f1-8 "$T/pcref/cracks.tsv" > "$T/x.b"
 cmp -s "$T/x.a" "$T/x.b" || die "precond=current: other breaks than the reference-K0 run ($(wc -l < "$T/x.b") vs $nref lines)"
@@ -218,7 +224,27 @@ for at in 120 230; do
     elif [ $rc -ne 0 ]; then die "precond=current SIGTERM@$at: exit $rc"; fi
     CKPT_DATA_ONLY=1; same_run "$T/pcref" "$d" "precond=current SIGTERM@$at, resumed with 2 threads"; CKPT_DATA_ONLY=0
 done
-echo "precond=current: switched at step $sw; SIGTERM + resume (2 threads) at two points: identical"
+# and legs ending between rebuilds (--until: deterministic), the second with 2 threads:
+# each resume restores the multigrid from the checkpointed geometry of its last rebuild
+d="$T/pcuntil"
+$DRYFRAC run $PC -o "$d" 2>"$d.err" & pid=$!
+wait_lines "$d" 30
+kill -TERM $pid; wait $pid
+t0=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+ts=$(awk -v s="$sw" 'BEGIN { print 0.5 * s }')
+awk -v t="$t0" -v s="$ts" 'BEGIN { exit !(t < s) }' || die "precond=current --until: the first leg ran to t = $t0 h, past the switch"
+u1=$(awk -v s="$sw" 'BEGIN { print 0.5 * (s + 4) }'); u2=$(awk -v s="$sw" 'BEGIN { print 0.5 * (s + 8) }')
+$DRYFRAC resume "$d" --until "$u1" > /dev/null 2>&1 || die "precond=current --until $u1 failed"
+rs=$(h5dump -d /counters/precond_reb_step "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+[ -n "$rs" ] && [ "$rs" -ge 0 ] && [ "$rs" -lt $((sw + 8)) ] || die "precond=current --until $u1: last rebuild at step '$rs'"
+h5dump -d /arrays/precond_positions "$d/checkpoint.h5" > /dev/null 2>&1 || die "precond=current --until $u1: no multigrid geometry in the checkpoint"
+sed -i 's/^threads = 1/threads = 2/' "$d/params.ini"
+$DRYFRAC resume "$d" --until "$u2" > /dev/null 2>&1 || die "precond=current --until $u2 failed"
+sed -i 's/^threads = 2/threads = 1/' "$d/params.ini"
+$DRYFRAC resume "$d" > /dev/null 2>&1 || die "precond=current: final resume failed"
+CKPT_DATA_ONLY=1; same_run "$T/pcref" "$d" "precond=current, --until legs ending between rebuilds"; CKPT_DATA_ONLY=0
+echo "precond=current: switched at step $sw, $nreb rebuilds; --until legs to $u1 and $u2 h: identical"
+echo "precond=current: switched at step $sw, $nreb rebuilds; SIGTERM + resume (2 threads) at two points: identical"
 
 # 6. the checkpoint is readable from h5py (where python3-h5py is installed)
 if /usr/bin/python3 -c 'import h5py' 2>/dev/null; then

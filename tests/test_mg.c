@@ -191,7 +191,7 @@ int main(void)
     mg_apply(f, L, u, z2);
     double dinc = max_diff(z1, z2, n3) / max_abs(z2, n3);
     printf("V-cycle after 4 breaks: incremental vs fresh rebuild %.3g (relative max)\n", dinc);
-    CHECK(dinc < 1e-5, "incremental = fresh after breaks (%.3g)", dinc);
+    CHECK(!memcmp(z1, z2, n3 * sizeof(double)), "incremental = fresh after breaks, bit for bit (%.3g)", dinc);
     mg_free(f);
     /* restore: the hierarchy returns to its state before the breaks */
     mg_apply(g, L, u, z2); /* after-break output, for the change check below */
@@ -203,9 +203,52 @@ int main(void)
     mg_apply(f, L, u, z3);
     double dres = max_diff(z1, z3, n3) / max_abs(z3, n3), dchg = max_diff(z1, z2, n3) / max_abs(z3, n3);
     printf("after restoring them: vs fresh %.3g, vs the broken state %.3g\n", dres, dchg);
-    CHECK(dres < 1e-5, "incremental = fresh after restore (%.3g)", dres);
+    CHECK(!memcmp(z1, z3, n3 * sizeof(double)), "incremental = fresh after restore, bit for bit (%.3g)", dres);
     CHECK(dchg > 1e-3, "the breaks changed the preconditioner (%.3g)", dchg);
     mg_free(f);
+
+    /* 2b. the hierarchy is a function of the stored geometry and the broken set
+     *     (what a resume relies on): rebuilt at x0, then the lattice moves on and
+     *     springs break in groups of one and three, with an update after each; a
+     *     fresh hierarchy built at x0 with the final broken set is the same, bit
+     *     for bit, and differs from one built at the moved positions */
+    {
+        const double *xs, *rs;
+        CHECK(mg_rebuild_current(g, L, &e) == DF_OK, "%s", e.msg);
+        CHECK(mg_geometry(g, &xs, &rs) && xs && rs, "geometry stored");
+        int sx, sy, sz;
+        lattice_dims(L, &sx, &sy, &sz);
+        const size_t nr = (size_t)LAT_NDIR * sz;
+        double *xg0 = malloc(n3 * sizeof(double)), *rg0 = malloc(nr * sizeof(double));
+        memcpy(xg0, xs, n3 * sizeof(double));
+        memcpy(rg0, rs, nr * sizeof(double));
+        double *xm = lattice_positions(L);
+        for (size_t i = 0; i < n3; i++) /* a move the geometry must not follow */
+            xm[i] += 0.01 * u[i];
+        fixture_sigmoid_theta(L, 3.3);
+        lattice_break(L, brk[0]);
+        CHECK(mg_update(g, L, &e) == DF_OK, "%s", e.msg);
+        for (size_t k = 1; k < 4; k++)
+            lattice_break(L, brk[k]);
+        CHECK(mg_update(g, L, &e) == DF_OK, "%s", e.msg);
+        mg_apply(g, L, u, z1);
+        mg_hier *r;
+        CHECK(mg_create(L, &r, &e) == DF_OK && mg_rebuild_at(r, L, xg0, rg0, &e) == DF_OK, "%s", e.msg);
+        mg_apply(r, L, u, z2);
+        CHECK(!memcmp(z1, z2, n3 * sizeof(double)), "grouped incremental updates = rebuild at the stored geometry, bit for bit (%.3g)",
+              max_diff(z1, z2, n3) / max_abs(z2, n3));
+        CHECK(mg_rebuild_current(r, L, &e) == DF_OK, "%s", e.msg);
+        mg_apply(r, L, u, z2);
+        double dmove = max_diff(z1, z2, n3) / max_abs(z2, n3);
+        printf("rebuild at the moved positions vs the stored geometry: %.3g (relative max)\n", dmove);
+        CHECK(dmove > 1e-6, "the move changes a rebuild (%.3g): the comparison above can fail", dmove);
+        mg_free(r);
+        memcpy(lattice_positions(L), xg0, n3 * sizeof(double));
+        fixture_sigmoid_theta(L, 3.0);
+        lattice_set_broken_flags(L, saved, lattice_n_slots(L));
+        free(xg0);
+        free(rg0);
+    }
 
     /* 3. the same V-cycle bit for bit with 1 and 2 threads */
     omp_set_num_threads(1);

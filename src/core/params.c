@@ -66,6 +66,8 @@ static const key_desc KEYS[] = {
     {"elastic", "tol_energy", K_DBL, OFF(elastic.tol_energy), 0, 0, POS, NULL, "relative energy change for stop = energy (paper: 1e-4)"},
     {"elastic", "precond", K_ENUM, OFF(elastic.precond), 0, 0, 0, "auto|current|reference", "multigrid preconditioner of a run's global solves: reference (undeformed-lattice stiffness K0) | current (Gauss-Newton Hessian at each step start, from the first cascade break on) | auto (reference until a step's cascade needs more than precond_switch_inner inner iterations per global solve, then current)"},
     {"elastic", "precond_switch_inner", K_DBL, OFF(elastic.precond_switch_inner), 0, 0, NONNEG, NULL, "precond = auto: mean inner PCG iterations per cascade global solve above which the run switches to the current-Hessian multigrid"},
+    {"elastic", "precond_rebuild_steps", K_INT, OFF(elastic.precond_rebuild_steps), 1, 1e9, 0, NULL, "current-Hessian multigrid: rebuilt at a step start once this many steps passed since the last rebuild (1 = every step) ..."},
+    {"elastic", "precond_rebuild_breaks", K_INT, OFF(elastic.precond_rebuild_breaks), 1, 1e9, 0, NULL, "... or once this many springs broke since it; between rebuilds breaks are removed from it exactly (docs/mechanics.md)"},
     {"elastic", "max_iter", K_INT, OFF(elastic.max_iter), 1, 1e9, 0, NULL, "iteration cap of one equilibrium solve"},
     {"fracture", "initial_broken", K_DBL, OFF(fracture.initial_broken), 0, 1, 0, NULL, "fraction of top-plane springs broken at t = 0, in [0,1]"},
     {"fracture", "mode", K_ENUM, OFF(fracture.mode), 0, 0, 0, "tension|magnitude", "breaking rule: tension (k(|r|-a) > F_c) | magnitude (|k(|r|-a)| > F_c)"},
@@ -116,6 +118,8 @@ void params_default(df_params *p)
      * at 5 K0 iterations (76.2 h), 0.89x at 11 (79.2 h), 0.6x at 22.5 (97.3 h); the
      * crossover is at ~8.5 (docs/fracture.md; 20^3 does better with 12) */
     p->elastic.precond_switch_inner = 8.0;
+    p->elastic.precond_rebuild_steps = 20;
+    p->elastic.precond_rebuild_breaks = 200;
     p->fracture.initial_broken = 0.01;
     p->fracture.mode = BREAK_TENSION;
     p->time.dt_h = 0.1;

@@ -60,6 +60,8 @@ typedef struct elastic_params {
     int max_iter;     /* iteration cap of one equilibrium solve */
     precond_mode precond; /* run's multigrid: auto (switch to current past precond_switch_inner) | current | reference (K0) */
     double precond_switch_inner; /* auto: mean inner PCG iterations per cascade global solve that triggers the switch */
+    int precond_rebuild_steps;  /* current Hessian: rebuild the multigrid at a step start this many steps after the last rebuild */
+    int precond_rebuild_breaks; /* ... or once this many springs broke since it */
 } elastic_params;
 
 typedef struct fracture_params {

@@ -666,6 +666,9 @@ int ckpt_write(const struct sim *s, df_error *e)
 #define ADD_FRAC_COUNTER(c) || (rc = ckpt_add_counter(&d, "frac_" #c, fb->c + fs->c, e))
         if (0 SIM_FRAC_COUNTERS(ADD_FRAC_COUNTER) ||
             (rc = ckpt_add_counter(&d, "precond_switch_step", s->precond_switch_step, e)) ||
+            (rc = ckpt_add_counter(&d, "precond_reb_step", s->precond_reb_step, e)) ||
+            (rc = ckpt_add_counter(&d, "precond_reb_breaks", s->precond_reb_breaks, e)) ||
+            (rc = ckpt_add_counter(&d, "precond_rebuilds", s->n_precond_rebuilds, e)) ||
             /* the mode names mean fast (bounded error) | exact | certified (gap rule) */
             (rc = ckpt_add_counter(&d, "relax_modes", 2, e)))
             goto out;
@@ -676,6 +679,15 @@ int ckpt_write(const struct sim *s, df_error *e)
         (s->predict_ok &&
          (rc = ckpt_add_array(&d, "positions_prev", s->x_prev, 3 * lattice_n_nodes(s->lat), e))))
         goto out;
+    /* the geometry of the current-Hessian multigrid (a function of it and the broken set) */
+    {
+        const double *xg, *rg;
+        size_t nr;
+        relax_preconditioner_geometry(s->solver, &xg, &rg, &nr);
+        if (xg && ((rc = ckpt_add_array(&d, "precond_positions", xg, 3 * lattice_n_nodes(s->lat), e)) ||
+                   (rc = ckpt_add_array(&d, "precond_rest", rg, nr, e))))
+            goto out;
+    }
     rc = ckpt_file_write(s->dir, &d, e);
 out:
     free(lb);
@@ -778,6 +790,22 @@ static int check_state(const char *path, const ckpt_data *d, const df_params *p,
     const ckpt_array *xp = ckpt_get_array(d, "positions_prev");
     if (xp && !all_finite(xp->v, xp->n))
         return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/positions_prev holds a non-finite value", path);
+    /* the multigrid's geometry: both arrays or none, of the lattice's sizes, finite,
+     * positive rest lengths, and only after a rebuild of a step of the run */
+    const ckpt_array *xg = ckpt_get_array(d, "precond_positions"), *rg = ckpt_get_array(d, "precond_rest");
+    int64_t rstep = -1;
+    ckpt_get_counter(d, "precond_reb_step", &rstep, NULL);
+    if ((rc = count_in(path, "precond_reb_step", rstep, -1, sim_n_steps(p), e)))
+        return rc;
+    if (!xg != !rg || (xg && rstep < 0) || (xg && (xg->n != 3 * d->n_nodes || rg->n != 9 * d->n_theta)))
+        return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/precond_positions, precond_rest do not fit the lattice",
+                            path);
+    if (xg && !all_finite(xg->v, xg->n))
+        return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/precond_positions holds a non-finite value", path);
+    for (size_t k = 0; rg && k < rg->n; k++)
+        if (!(rg->v[k] > 0.0 && isfinite(rg->v[k])))
+            return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/precond_rest[%zu] = %g is not a length", path,
+                                k, rg->v[k]);
     for (int i = 0; i < d->n_times; i++)
         if (!isfinite(d->times[i].v))
             return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': times/%s is not finite", path, d->times[i].name);
@@ -932,6 +960,9 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
 #undef GET_FRAC_COUNTER
     /* absent from checkpoints older than the switch: not switched */
     s->precond_switch_step = ckpt_get_counter(&d, "precond_switch_step", &v, NULL) ? -1 : (long)v;
+    s->precond_reb_step = ckpt_get_counter(&d, "precond_reb_step", &v, NULL) ? -1 : (long)v;
+    s->precond_reb_breaks = ckpt_get_counter(&d, "precond_reb_breaks", &v, NULL) ? 0 : (long)v;
+    s->n_precond_rebuilds = ckpt_get_counter(&d, "precond_rebuilds", &v, NULL) ? 0 : (long)v;
     int64_t off = 0;
     ckpt_get_cursor(&d, "cracks.tsv", &off, NULL);
     s->off_cracks = (long)off;
@@ -966,6 +997,9 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
             memcpy(s->x_prev, xp->v, xp->n * sizeof(double));
             s->predict_ok = 1;
         }
+        const ckpt_array *xg = ckpt_get_array(&d, "precond_positions"), *rg = ckpt_get_array(&d, "precond_rest");
+        if (xg && rg && (rc = relax_restore_preconditioner(s->solver, xg->v, rg->v, e)))
+            goto out;
     }
     ckpt_data_free(&d);
     progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0, p.run.progress == PROGRESS_OFF,

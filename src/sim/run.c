@@ -48,6 +48,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
         return df_error_set(e, DF_EMEM, "run: out of memory");
     s->until_h = INFINITY;
     s->precond_switch_step = -1;
+    s->precond_reb_step = -1;
     s->ckpt_t_h = -1.0;
     const char *hook = getenv("DRYFRAC_STOP_AT_BREAK");
     s->test_stop_break = hook ? atol(hook) : 0;
@@ -346,11 +347,19 @@ int sim_step(struct sim *s, df_error *e)
     lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
     /* once cracks have opened, springs have turned away from their reference
      * directions and K0 models the Hessian poorly: rebuild the multigrid on the
-     * Hessian at the step's start (positions of step k, rest lengths of step k+1,
-     * and the flag: all restored by a resume, so resumed runs stay bit-identical) */
+     * Hessian at the step's start (positions of step k, rest lengths of step k+1),
+     * every precond_rebuild_steps steps or precond_rebuild_breaks breaks; between
+     * rebuilds it follows the breaks exactly (mg.h), and a resume restores it from
+     * the checkpointed geometry, so resumed runs stay bit-identical */
     if (s->precond_switch_step >= 0 && p->elastic.precond != PRECOND_REFERENCE &&
-        (rc = relax_refresh_preconditioner(s->solver, e)))
-        return rc;
+        (s->precond_reb_step < 0 || k - s->precond_reb_step >= p->elastic.precond_rebuild_steps ||
+         s->n_breaks - s->precond_reb_breaks >= p->elastic.precond_rebuild_breaks)) {
+        if ((rc = relax_refresh_preconditioner(s->solver, e)))
+            return rc;
+        s->precond_reb_step = k;
+        s->precond_reb_breaks = s->n_breaks;
+        s->n_precond_rebuilds++;
+    }
     s->wall_precond += progress_now() - t1;
     /* fast rule: far below F_c a looser equilibrium decides "no break" alike */
     const double tol_step = frac_step_tolerance(s->frac);
@@ -467,6 +476,7 @@ static int write_run_stats(struct sim *s, const char *name, df_error *e)
             s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
     fprintf(f, "tile_fixes\t%ld\nglobal_need\t%ld\nglobal_cap\t%ld\nglobal_size\t%ld\n", fs->tile_fixes,
             fs->global_need, fs->global_cap, fs->global_size);
+    fprintf(f, "precond_rebuilds\t%ld\n", s->n_precond_rebuilds);
     fprintf(f, "wall_precond_s\t%.3f\nwall_global_cascade_s\t%.3f\n", s->wall_precond,
             fs->wall_global_cascade + s->frac_base.wall_global_cascade);
     fprintf(f, "wall_box_s\t%.3f\nwall_global_s\t%.3f\nwall_scan_s\t%.3f\n", fs->wall_box, fs->wall_global, fs->wall_scan);

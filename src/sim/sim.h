@@ -73,6 +73,9 @@ struct sim {
     long step_iterations;     /* [ckpt] solver iterations of the step solves */
     long max_cascade;         /* [ckpt] largest number of breaks in one step */
     long precond_switch_step; /* [ckpt] step whose cascade switched the multigrid to the current Hessian; -1: not yet */
+    long precond_reb_step;    /* [ckpt] step (being computed) of the last current-Hessian rebuild; -1: none yet */
+    long precond_reb_breaks;  /* [ckpt] n_breaks at that rebuild (its geometry: [ckpt] precond_positions/_rest) */
+    long n_precond_rebuilds;  /* [ckpt] rebuilds so far */
     double wall_water, wall_step_relax, wall_cascade, wall_output; /* [runtime] seconds */
     double wall_precond; /* [runtime] seconds in the per-step multigrid rebuild (part of wall_step_relax) */
 

@@ -30,6 +30,11 @@
 #define CENTRE 13
 #define GW LAT_HB /* floats per slot of the geometry-mode fine level: c1, w (3), lattice.h's blocks */
 #define TCLASSES 343 /* position classes of a level's rows: 7 per axis (tclass) */
+/* fixed point of the geometry-mode level-1 sums: 2^40 per unit. An entry sums at most
+ * a few thousand terms of magnitude <= 2 (k <= 1 in lattice units), far below 2^23;
+ * the resolution 1e-12 is far below the single precision the rows are stored in. */
+#define MG_FIX 1099511627776.0
+#define MG_FIX_INV (1.0 / MG_FIX)
 
 typedef struct mg_level {
     int s[3];
@@ -78,7 +83,10 @@ struct mg_hier {
     int no_template; /* 1: first builds by full_build (tests, benchmarks) */
     int geo;     /* 1: fine level = Gauss-Newton Hessian frozen at the last mg_rebuild_current */
     float *G;    /* geometry mode: per slot (c1, w): block c1 I + w w^T, every valid slot */
-    double *A1g; /* geometry mode: level-1 Galerkin product of the intact G blocks */
+    int64_t *A1g; /* geometry mode: level-1 Galerkin product of the intact G blocks, in fixed
+                   * point (MG_FIX): sums exact, so the same in any order or grouping of
+                   * updates, and the hierarchy a function of (xg, restg, broken set) */
+    double *xg, *restg; /* geometry mode: the positions and rest lengths G was built at */
 };
 
 /* Per-axis transfer tables of level l (fine) -> l+1: for fine index f its coarse
@@ -320,7 +328,9 @@ static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, flo
 static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, double *Ac)
 {
     if (l == 1 && h->geo) {
-        memcpy(Ac, h->A1g + I * NB * BS, sizeof(double) * NB * BS);
+        const int64_t *q = h->A1g + I * NB * BS;
+        for (int k = 0; k < NB * BS; k++)
+            Ac[k] = (double)q[k] * MG_FIX_INV;
         return;
     }
     if (l == 1) {
@@ -662,6 +672,8 @@ void mg_free(mg_hier *h)
     }
     bigmem_free(h->G);
     bigmem_free(h->A1g);
+    bigmem_free(h->xg);
+    free(h->restg);
     bigmem_free(h->M1);
     bigmem_free(h->M2);
     free(h->C);
@@ -673,8 +685,8 @@ void mg_free(mg_hier *h)
 
 /* ---- geometry mode ---------------------------------------------------------- */
 
-/* Gauss-Newton block of every valid slot at the current positions (broken ones
- * too, so that restoring a spring restores its block): k[c1 (I - nn^T) + nn^T],
+/* Gauss-Newton block of every valid slot at the stored geometry xg, restg (broken
+ * ones too, so that restoring a spring restores its block): k[c1 (I - nn^T) + nn^T],
  * c1 = max(0, 1 - a/l), the operator lattice_hess_vec applies. */
 static void geo_blocks(mg_hier *h, const struct lattice *L)
 {
@@ -684,7 +696,7 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
     for (int Z = 0; Z < sz; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {
             const int *o = LAT_DIR[d];
-            const double k = L->k[d], a = L->rest[d * sz + Z];
+            const double k = L->k[d], a = h->restg[d * sz + Z];
             for (int Y = 0; Y < sy; Y++)
                 for (int X = 0; X < sx; X++) {
                     size_t i = lattice_node(L, X, Y, Z);
@@ -694,7 +706,7 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
                         g[0] = g[n] = g[2 * n] = g[3 * n] = 0.0f;
                         continue;
                     }
-                    const double *xi = L->x + 3 * i, *xj = L->x + 3 * (size_t)((long)i + L->off[d]);
+                    const double *xi = h->xg + 3 * i, *xj = h->xg + 3 * (size_t)((long)i + L->off[d]);
                     double r0 = xj[0] - xi[0], r1 = xj[1] - xi[1], r2 = xj[2] - xi[2];
                     double l2 = r0 * r0 + r1 * r1 + r2 * r2, l = sqrt(l2);
                     if (!(l > 0.0)) { /* coincident ends: direction undefined, keep the reference one */
@@ -736,12 +748,14 @@ static void geo_scatter_at(mg_hier *h, int d, const int p[3], size_t slot, doubl
     size_t Jb = lvnode(C, base1(p[0], F->cz[0]), base1(p[1], F->cz[1]), base1(p[2], F->cz[2]));
     const int nu = h->st_n[d][par];
     for (int a = 0; a < nu; a++) {
-        double *Ma = h->A1g + (size_t)((long)Jb + h->st_joff[d][par][a]) * NB * BS;
+        int64_t *Ma = h->A1g + (size_t)((long)Jb + h->st_joff[d][par][a]) * NB * BS;
         for (int b = 0; b < nu; b++) {
-            double *Mo = Ma + h->st_oc[d][par][a][b] * BS;
-            double c = sign * h->st_c[d][par][a][b];
-            for (int e = 0; e < BS; e++)
-                Mo[e] += c * B[e];
+            int64_t *Mo = Ma + h->st_oc[d][par][a][b] * BS;
+            double c = h->st_c[d][par][a][b];
+            for (int e = 0; e < BS; e++) {
+                int64_t q = llrint(c * B[e] * MG_FIX); /* the same integer when added and removed */
+                Mo[e] += sign > 0 ? q : -q;
+            }
         }
     }
 }
@@ -755,18 +769,17 @@ static void geo_residual(const mg_hier *h, const struct lattice *L, const float 
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
-    if (h->geo) { /* G at the current positions; A1g accumulated below in double */
+    if (h->geo) { /* G at the stored geometry; A1g accumulated below, exactly */
         geo_blocks(h, L);
-        memset(h->A1g, 0, sizeof(double) * h->lv[1].n * NB * BS);
+        memset(h->A1g, 0, sizeof(int64_t) * h->lv[1].n * NB * BS);
     } else if (h->built) { /* first build: calloc'ed already */
         memset(h->M1, 0, sizeof(float) * h->lv[1].n * NB * BS);
         memset(h->M2, 0, sizeof(float) * h->lv[1].n * NB * BS);
     }
     /* springs starting in fine plane Z touch coarse planes (Z-1)/2 .. (Z+2)/2: planes
      * six apart never share a row, so each colour runs in parallel; the K0 sums are
-     * exact, hence identical in any order; the geometry-mode sums (double) have a
-     * fixed order per entry (colour, plane, direction, row), the same for any
-     * thread count */
+     * exact, hence identical in any order; so are the geometry-mode sums (fixed
+     * point) */
     for (int col = 0; col < 6; col++) {
 #pragma omp parallel for schedule(dynamic, 1)
         for (int Z = col; Z < L->sz; Z += 6)
@@ -914,25 +927,50 @@ static int template_build(mg_hier *h, const struct lattice *L)
     return factor_coarsest(h);
 }
 
-int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e)
+/* Switch to geometry mode (once): G, the exact level-1 sums and the stored geometry. */
+static int geo_alloc(mg_hier *h, const struct lattice *L, df_error *e)
 {
-    if (!h->geo) {
-        h->G = bigmem_alloc(sizeof(float) * GW * h->nslots);
-        h->A1g = bigmem_alloc(sizeof(double) * h->lv[1].n * NB * BS);
-        if (!h->G || !h->A1g) {
-            bigmem_free(h->G);
-            bigmem_free(h->A1g);
-            h->G = NULL;
-            h->A1g = NULL;
-            return df_error_set(e, DF_EMEM, "multigrid: out of memory (geometry mode)");
-        }
-        bigmem_free(h->M1); /* the exact K0 sums are not used again */
-        bigmem_free(h->M2);
-        h->M1 = h->M2 = NULL;
-        h->geo = 1;
+    if (h->geo)
+        return DF_OK;
+    h->G = bigmem_alloc(sizeof(float) * GW * h->nslots);
+    h->A1g = bigmem_alloc(sizeof(int64_t) * h->lv[1].n * NB * BS);
+    h->xg = bigmem_alloc(sizeof(double) * 3 * L->n);
+    h->restg = malloc(sizeof(double) * LAT_NDIR * (size_t)L->sz);
+    if (!h->G || !h->A1g || !h->xg || !h->restg) {
+        bigmem_free(h->G);
+        bigmem_free(h->A1g);
+        bigmem_free(h->xg);
+        free(h->restg);
+        h->G = NULL;
+        h->A1g = NULL;
+        h->xg = h->restg = NULL;
+        return df_error_set(e, DF_EMEM, "multigrid: out of memory (geometry mode)");
     }
-    h->built = 0; /* mg_update: full build at the current positions */
+    bigmem_free(h->M1); /* the exact K0 sums are not used again */
+    bigmem_free(h->M2);
+    h->M1 = h->M2 = NULL;
+    h->geo = 1;
+    return DF_OK;
+}
+
+int mg_rebuild_at(mg_hier *h, const struct lattice *L, const double *x, const double *rest, df_error *e)
+{
+    int rc = geo_alloc(h, L, e);
+    if (rc)
+        return rc;
+    memcpy(h->xg, x, sizeof(double) * 3 * L->n);
+    memcpy(h->restg, rest, sizeof(double) * LAT_NDIR * (size_t)L->sz);
+    h->built = 0; /* mg_update: full build at the stored geometry */
     return mg_update(h, L, e);
+}
+
+int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e) { return mg_rebuild_at(h, L, L->x, L->rest, e); }
+
+int mg_geometry(const mg_hier *h, const double **x, const double **rest)
+{
+    *x = h->geo ? h->xg : NULL;
+    *rest = h->geo ? h->restg : NULL;
+    return h->geo;
 }
 
 int mg_is_current(const mg_hier *h) { return h->geo; }
@@ -1340,7 +1378,7 @@ size_t mg_bytes(const mg_hier *h)
         if (l > 0)
             b += v->n * (NB * BS * sizeof(float) + sizeof *v->row) + TCLASSES * NB * BS * sizeof(float);
     }
-    if (h->geo) /* + G; A1g (one double per entry) takes the place of M1 + M2 (two floats) */
-        b += h->nslots * GW * sizeof(float);
+    if (h->geo) /* + G and the geometry; A1g (8 bytes per entry) takes the place of M1 + M2 */
+        b += h->nslots * GW * sizeof(float) + 3 * h->lv[0].n * sizeof(double);
     return b;
 }

@@ -18,15 +18,21 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e);
 void mg_free(mg_hier *h);
 /* Bring the hierarchy in line with the lattice's current broken set: the rows a
  * change touches are rebuilt; a change of more than ~n/64 springs rebuilds all
- * (in geometry mode: at the current positions, like mg_rebuild_current). */
+ * (in geometry mode: at the stored geometry, so the result is the same). */
 int mg_update(mg_hier *h, const struct lattice *L, df_error *e);
 /* Geometry mode: rebuild the whole hierarchy on the Gauss-Newton spring Hessian
- * at the lattice's current positions and rest lengths (fine level stored per
- * spring). mg_update then follows later breaks incrementally with the blocks of
- * this rebuild, until the next call. Once switched, the hierarchy stays in
- * geometry mode. The result is a function of (positions, rest lengths, broken
- * set) at the call and the breaks since. */
+ * at the positions x and rest lengths rest (copied: the stored geometry; fine level
+ * stored per spring). mg_update then follows later breaks incrementally with the
+ * blocks of this rebuild, until the next call. Once switched, the hierarchy stays in
+ * geometry mode. Its level-1 sums are exact (fixed point), so the hierarchy is a
+ * function of (stored geometry, broken set) alone, whatever the order of breaks and
+ * updates since: a resume restores it from the geometry (mg_geometry) bit for bit. */
+int mg_rebuild_at(mg_hier *h, const struct lattice *L, const double *x, const double *rest, df_error *e);
+/* mg_rebuild_at the lattice's current positions and rest lengths. */
 int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e);
+/* The stored geometry (3n positions, LAT_NDIR x sz rest lengths); 0 and NULLs in
+ * reference mode. */
+int mg_geometry(const mg_hier *h, const double **x, const double **rest);
 int mg_is_current(const mg_hier *h);
 /* Reference mode: build the first hierarchy of a lattice with few broken springs
  * from the intact lattice's translation-invariant rows (on = 1, the default; the

@@ -341,6 +341,20 @@ int relax_refresh_preconditioner(relax_solver *s, df_error *e)
     return rc ? rc : mg_rebuild_current(s->mg, s->L, e);
 }
 
+void relax_preconditioner_geometry(const relax_solver *s, const double **x, const double **rest, size_t *n_rest)
+{
+    *x = *rest = NULL;
+    *n_rest = (size_t)LAT_NDIR * s->L->sz;
+    if (s->mg)
+        mg_geometry(s->mg, x, rest);
+}
+
+int relax_restore_preconditioner(relax_solver *s, const double *x, const double *rest, df_error *e)
+{
+    int rc = newton_prepare(s, e);
+    return rc ? rc : mg_rebuild_at(s->mg, s->L, x, rest, e);
+}
+
 long relax_last_inner_iterations(const relax_solver *s) { return s->last_inner; }
 
 

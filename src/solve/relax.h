@@ -67,6 +67,12 @@ const double *relax_gradient(const relax_solver *s);
  * followed incrementally. For cracked lattices, whose springs have turned away
  * from their reference directions (mg.h). */
 int relax_refresh_preconditioner(relax_solver *s, df_error *e);
+/* The geometry of the last refresh (3n positions, LAT_NDIR x N_z+1 rest lengths;
+ * *n_rest set), NULLs before the first: what a checkpoint stores. */
+void relax_preconditioner_geometry(const relax_solver *s, const double **x, const double **rest, size_t *n_rest);
+/* A refresh at a stored geometry (a resume): the same preconditioner, bit for bit,
+ * as the one the uninterrupted run holds for the lattice's broken set (mg.h). */
+int relax_restore_preconditioner(relax_solver *s, const double *x, const double *rest, df_error *e);
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
 /* FAST method: wall seconds of the last global solve in [0] preconditioner update,
