@@ -1,7 +1,8 @@
 /* fracture.c — breaking rule and cascade of the paper's Sec. II.D (steps 3-5):
- * cached spring forces k(|r|-a) and node residuals F_alpha (eq. 3), a two-level
- * priority structure (top-2 per row (Y,Z), per plane Z), per-tile maxima of the
- * metric and the residual, and one cascade loop driven by a decision function:
+ * cached spring forces k(|r|-a) and node residuals F_alpha (eq. 3), per-tile maxima
+ * of the metric and the residual (the largest force and residual of the lattice), a
+ * top-2 per row (Y,Z) and per plane Z for the gap rule's second force, and one
+ * cascade loop driven by a decision function:
  * certified (local windows, accepted when the max residual is far below the
  * decision gap) or fast (accepted when a local a-posteriori bound on the force
  * error of every competing spring is below tol_decision*F_c); docs/fracture.md. */
@@ -23,8 +24,7 @@ struct frac_state {
     size_t nn, nslots;
     double *force;         /* nslots: signed force k(|r|-a); 0 for broken/invalid */
     double *res;           /* nn: |F_alpha| */
-    double *plane_res;     /* sz: max res per plane */
-    double *row_m1, *row_m2; /* sz*sy: top-2 metrics per row (Y,Z) of spring origins */
+    double *row_m1, *row_m2; /* sz*sy: top-2 metrics per row (Y,Z) of spring origins (certified only) */
     size_t *row_s1, *row_s2;
     double *pl_m1, *pl_m2; /* sz: top-2 per plane */
     size_t *pl_s1, *pl_s2;
@@ -145,7 +145,6 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     size_t nrow = (size_t)f->sz * f->sy;
     f->force = calloc(f->nslots, sizeof *f->force);
     f->res = calloc(f->nn, sizeof *f->res);
-    f->plane_res = calloc((size_t)f->sz, sizeof(double));
     f->row_m1 = malloc(nrow * sizeof(double));
     f->row_m2 = malloc(nrow * sizeof(double));
     f->row_s1 = malloc(nrow * sizeof(size_t));
@@ -154,7 +153,7 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     f->pl_m2 = malloc((size_t)f->sz * sizeof(double));
     f->pl_s1 = malloc((size_t)f->sz * sizeof(size_t));
     f->pl_s2 = malloc((size_t)f->sz * sizeof(size_t));
-    if (!f->force || !f->res || !f->plane_res || !f->row_m1 || !f->row_m2 || !f->row_s1 || !f->row_s2 || !f->pl_m1 ||
+    if (!f->force || !f->res || !f->row_m1 || !f->row_m2 || !f->row_s1 || !f->row_s2 || !f->pl_m1 ||
         !f->pl_m2 || !f->pl_s1 || !f->pl_s2) {
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu spring slots", (size_t)LAT_NDIR * f->nn);
@@ -189,7 +188,6 @@ void frac_free(frac_state *f)
         return;
     free(f->force);
     free(f->res);
-    free(f->plane_res);
     free(f->row_m1);
     free(f->row_m2);
     free(f->row_s1);
@@ -219,8 +217,11 @@ static void update_forces(frac_state *f, const int lo[3], const int hi[3])
     lattice_spring_forces_box(f->lat, lo, hi, f->force);
 }
 
-/* |F_alpha| of the nodes in [lo,hi] from the cached forces (eq. 3). */
-static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
+/* |F_alpha| of the nodes in [lo,hi] from the cached forces (eq. 3); with g, the
+ * nodes inside the solved box [glo,ghi] take |g_alpha| instead, the gradient the box
+ * solve stopped on (the same quantity; it saves the pass over their 18 springs). */
+static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], const double *g, const int glo[3],
+                               const int ghi[3])
 {
     const double *r = lattice_positions_const(f->lat);
 #pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > LAT_PAR_NODES)
@@ -228,6 +229,11 @@ static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
         for (int Y = lo[1]; Y <= hi[1]; Y++)
             for (int X = lo[0]; X <= hi[0]; X++) {
                 size_t a = node_at(f, X, Y, Z);
+                if (g && X >= glo[0] && X <= ghi[0] && Y >= glo[1] && Y <= ghi[1] && Z >= glo[2] && Z <= ghi[2]) {
+                    const double *q = g + 3 * a;
+                    f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                    continue;
+                }
                 double F[3] = {0, 0, 0};
                 for (int d = 0; d < LAT_NDIR; d++)
                     for (int sgn = 1; sgn >= -1; sgn -= 2) {
@@ -250,6 +256,15 @@ static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
                 f->res[a] = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
             }
 }
+
+static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
+{
+    update_residuals_g(f, lo, hi, NULL, lo, hi);
+}
+
+/* The per-row and per-plane top-2 caches serve the gap rule's second-largest force
+ * (certified) only; the largest force and residual come from the tiles. */
+static inline int rows_needed(const frac_state *f) { return f->opt.relax == RELAX_CERTIFIED && f->opt.stop == STOP_FORCE; }
 
 static void update_rows(frac_state *f, int Z0, int Z1, int Y0, int Y1)
 {
@@ -289,11 +304,6 @@ static void update_planes(frac_state *f, int Z0, int Z1)
         f->pl_m2[Z] = m2;
         f->pl_s1[Z] = s1;
         f->pl_s2[Z] = s2;
-        double rmax = 0;
-        size_t n0 = node_at(f, 0, 0, Z), n1 = n0 + (size_t)f->sx * f->sy;
-        for (size_t n = n0; n < n1; n++)
-            rmax = max_nan(rmax, f->res[n]);
-        f->plane_res[Z] = rmax;
     }
 }
 
@@ -380,20 +390,25 @@ static void clip_box(const frac_state *f, const int lo[3], const int hi[3], int 
 }
 
 /* After nodes in [lo,hi] moved (or a spring with an end there broke): every
- * force with an end in the box, residuals of the box and its 1-node shell. */
-static void update_box(frac_state *f, const int lo[3], const int hi[3])
+ * force with an end in the box, residuals of the box and its 1-node shell (inside
+ * the box from g, the solver's gradient there, when g is given). */
+static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const double *g)
 {
     double t0 = progress_now();
     int lo1[3] = {lo[0] - 1, lo[1] - 1, lo[2] - 1}, hi1[3] = {hi[0] + 1, hi[1] + 1, hi[2] + 1};
     int a[3], b[3];
     clip_box(f, lo1, hi1, a, b);
     update_forces(f, a, b);
-    update_residuals(f, a, b);
-    update_rows(f, a[2], b[2], a[1], b[1]);
-    update_planes(f, a[2], b[2]);
+    update_residuals_g(f, a, b, g, lo, hi);
+    if (rows_needed(f)) {
+        update_rows(f, a[2], b[2], a[1], b[1]);
+        update_planes(f, a[2], b[2]);
+    }
     update_tiles(f, a, b);
     f->st.wall_scan += progress_now() - t0;
 }
+
+static void update_box(frac_state *f, const int lo[3], const int hi[3]) { update_box_g(f, lo, hi, NULL); }
 
 /* Full refresh: every force, then every node residual |F_alpha| — from the
  * cached forces, or (g != NULL, after a global solve) from the solver's final
@@ -413,8 +428,10 @@ static void refresh_all(frac_state *f, const double *g)
         }
     } else
         update_residuals(f, lo, hi);
-    update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
-    update_planes(f, 0, f->sz - 1);
+    if (rows_needed(f)) {
+        update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
+        update_planes(f, 0, f->sz - 1);
+    }
     update_tiles(f, lo, hi);
     f->R_bg = frac_max_residual(f);
     f->st.wall_scan += progress_now() - t0;
@@ -434,9 +451,13 @@ static void global_top2(const frac_state *f, double *m1, size_t *s1, double *m2,
 
 size_t frac_top(const frac_state *f, double *metric)
 {
-    double m1, m2;
-    size_t s1, s2;
-    global_top2(f, &m1, &s1, &m2, &s2);
+    double m1 = -INFINITY;
+    size_t s1 = SIZE_MAX;
+    for (size_t t = 0; t < f->ntiles; t++)
+        if (better(f->tile_m[t], f->tile_s[t], m1, s1)) {
+            m1 = f->tile_m[t];
+            s1 = f->tile_s[t];
+        }
     if (metric)
         *metric = m1;
     return s1;
@@ -445,8 +466,8 @@ size_t frac_top(const frac_state *f, double *metric)
 double frac_max_residual(const frac_state *f)
 {
     double r = 0;
-    for (int Z = 0; Z < f->sz; Z++)
-        r = max_nan(r, f->plane_res[Z]);
+    for (size_t t = 0; t < f->ntiles; t++)
+        r = max_nan(r, f->tile_r[t]);
     return r;
 }
 
@@ -530,7 +551,9 @@ static int relax_box(frac_state *f, const int lo[3], const int hi[3], double tol
         return rc;
     f->st.relax_box++;
     f->st.iterations += rs.iterations;
-    update_box(f, lo, hi);
+    int clo[3], chi[3];
+    clip_box(f, lo, hi, clo, chi);
+    update_box_g(f, clo, chi, relax_gradient(f->solver));
     return DF_OK;
 }
 
