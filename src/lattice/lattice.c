@@ -501,6 +501,24 @@ void lat_kernel_blocks_box(const lattice *L, const float *G, const float *u, flo
                 const uint8_t *br = L->broken + (size_t)d * n + i0;
                 const float *axi = ux + l0, *ayi = uy + l0, *azi = uz + l0;
                 const float *axj = axi + loff, *ayj = ayi + loff, *azj = azi + loff;
+                if (loff >= m || -loff >= m) { /* far row apart from the row: one pass */
+                    float *restrict bxi = yx + l0, *restrict byi = yy + l0, *restrict bzi = yz + l0;
+                    float *restrict bxj = bxi + loff, *restrict byj = byi + loff, *restrict bzj = bzi + loff;
+                    for (int t = 0; t < m; t++) {
+                        float vx = axj[t] - axi[t], vy = ayj[t] - ayi[t], vz = azj[t] - azi[t];
+                        float msk = (float)(1 - br[t]);
+                        float c1 = msk * g0[t], wx = g1[t], wy = g2[t], wz = g3[t];
+                        float wu = msk * (wx * vx + wy * vy + wz * vz);
+                        float f0 = c1 * vx + wu * wx, f1 = c1 * vy + wu * wy, f2 = c1 * vz + wu * wz;
+                        bxi[t] -= f0;
+                        byi[t] -= f1;
+                        bzi[t] -= f2;
+                        bxj[t] += f0;
+                        byj[t] += f1;
+                        bzj[t] += f2;
+                    }
+                    continue;
+                }
                 for (int t = 0; t < m; t++) {
                     float vx = axj[t] - axi[t], vy = ayj[t] - ayi[t], vz = azj[t] - azi[t];
                     float msk = (float)(1 - br[t]);
@@ -590,90 +608,108 @@ void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const 
     }
 }
 
-/* One term of the block product for the m nodes of a run: the spring whose block is
- * g0..g3 (c1, w) and whose other end is at offset off, masked by al:
- * y += sgn B (u_other - u_self). A separate function with restrict-qualified rows so
- * that the loop vectorises. */
-static void blk_term(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
-                     const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
-                     const float *restrict g0, const float *restrict g1, const float *restrict g2,
-                     const float *restrict g3, const uint8_t *restrict al)
+/* One row of m springs of one direction (start nodes i, far ends i + off): f =
+ * msk (c1 d + (w.d) w), d = u_j - u_i, added to y_i and taken from y_j. The far
+ * row [off, off + m) does not overlap the row (|off| >= m: every direction but
+ * +X): one pass. */
+static void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+                          float *restrict z0, float *restrict z1, float *restrict z2, const float *restrict u0,
+                          const float *restrict u1, const float *restrict u2, long off, const float *restrict g0,
+                          const float *restrict g1, const float *restrict g2, const float *restrict g3,
+                          const uint8_t *restrict al)
 {
     for (int X = 0; X < m; X++) {
         const float msk = sgn * (float)al[X];
         const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
         const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
-        y0[X] += c1 * d0 + wd * g1[X];
-        y1[X] += c1 * d1 + wd * g2[X];
-        y2[X] += c1 * d2 + wd * g3[X];
+        const float f0 = c1 * d0 + wd * g1[X], f1 = c1 * d1 + wd * g2[X], f2 = c1 * d2 + wd * g3[X];
+        y0[X] += f0;
+        y1[X] += f1;
+        y2[X] += f2;
+        z0[X] -= f0;
+        z1[X] -= f1;
+        z2[X] -= f2;
     }
 }
 
-/* The 18 terms (9 directions, either end) of the nodes x0 <= X < x1 of the run that
- * starts at node base; ok[k] = 0 drops term k (its far row is outside the lattice) */
-static void blk_run(const lattice *L, const float *G, const float *u, float *y, float sgn, size_t base, int x0,
-                    int x1, const int ok[18])
+/* The same for +X (the far end is the next node of the row): three passes. */
+static void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+                    const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
+                    const float *restrict g0, const float *restrict g1, const float *restrict g2,
+                    const float *restrict g3, const uint8_t *restrict al)
 {
-    const size_t n = L->n, b0 = base + (size_t)x0;
-    for (int k = 0; k < 18; k++) {
-        if (!ok[k])
-            continue;
-        const int d = k / 2;
-        const long off = k % 2 ? -L->off[d] : L->off[d];
-        /* the spring's start node (inside the arrays for every term that is not dropped) */
-        const size_t slot = k % 2 ? (size_t)((long)b0 + off) : b0;
-        const float *g = G + (LAT_HB * (size_t)d) * n + slot;
-        blk_term(x1 - x0, sgn, y + b0, y + n + b0, y + 2 * n + b0, u + b0, u + n + b0, u + 2 * n + b0, off, g, g + n,
-                 g + 2 * n, g + 3 * n, L->alive + (size_t)d * n + slot);
+    float f0[LAT_MAXROW], f1[LAT_MAXROW], f2[LAT_MAXROW];
+    for (int X = 0; X < m; X++) {
+        const float msk = sgn * (float)al[X];
+        const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
+        const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
+        f0[X] = c1 * d0 + wd * g1[X];
+        f1[X] = c1 * d1 + wd * g2[X];
+        f2[X] = c1 * d2 + wd * g3[X];
+    }
+    for (int X = 0; X < m; X++) {
+        y0[X] += f0[X];
+        y1[X] += f1[X];
+        y2[X] += f2[X];
+    }
+    float *restrict z0 = y0 + off, *restrict z1 = y1 + off, *restrict z2 = y2 + off;
+    for (int X = 0; X < m; X++) {
+        z0[X] -= f0[X];
+        z1[X] -= f1[X];
+        z2[X] -= f2[X];
     }
 }
 
 /* y = r - G u (r = NULL: y = G u), float, vectors by component (y[c*n + i]), in
- * gather form: each node sums the 18 springs at it (each spring is evaluated from
- * both ends), so planes run in parallel without colours and every y is written by
- * one thread, in a fixed term order: the same result for any thread count. Planes
- * 2..sz-3 run as one run of sx*sy nodes (all neighbour indices inside the arrays,
- * the alive mask zeroes springs that leave in X or Y); the outer planes row by row,
- * with the end columns apart. */
+ * scatter form: each spring is evaluated once and updates both its ends (the gather
+ * form before 2026-12-20 evaluated it from either end: twice the block reads and the
+ * flops). A spring from plane Z reaches planes Z-1..Z+1, so planes of one colour
+ * (Z mod 3) run in parallel and the colours in turn: every y receives its terms in a
+ * fixed order (colour, plane, direction, X), the same for any thread count. Rows run
+ * over the start nodes whose far end is inside (lat_dir_range); the alive mask drops
+ * the broken springs. */
 void lattice_block_residual(const lattice *L, const float *G, const float *r, const float *u, float *y)
 {
     const size_t n = L->n;
-    const int sx = L->sx, sy = L->sy, sz = L->sz;
+    const int sz = L->sz;
     /* y = G u: every term with the opposite sign (exact), as the K0 kernel does */
     const float sgn = r ? 1.0f : -1.0f;
-#pragma omp parallel for schedule(static)
-    for (int Z = 0; Z < sz; Z++) {
-        const size_t pbase = lattice_node(L, 0, 0, Z), m = (size_t)sx * sy;
-        for (int c = 0; c < 3; c++) {
-            if (r)
-                memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m);
-            else
-                memset(y + c * n + pbase, 0, sizeof(float) * m);
-        }
-        int ok[18];
-        if (Z >= 2 && Z < sz - 2) {
-            for (int k = 0; k < 18; k++)
-                ok[k] = 1;
-            blk_run(L, G, u, y, sgn, pbase, 0, (int)m, ok);
-            continue;
-        }
-        for (int Y = 0; Y < sy; Y++) {
-            const size_t base = lattice_node(L, 0, Y, Z);
-            for (int k = 0; k < 18; k++) {
-                const int *o = LAT_DIR[k / 2], sg = k % 2 ? -1 : 1;
-                const int Yn = Y + sg * o[1], Zn = Z + sg * o[2];
-                ok[k] = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
+    const size_t m_plane = (size_t)L->sx * L->sy;
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+        for (int Z = 0; Z < sz; Z++) {
+            const size_t pbase = lattice_node(L, 0, 0, Z);
+            for (int c = 0; c < 3; c++) {
+                if (r)
+                    memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m_plane);
+                else
+                    memset(y + c * n + pbase, 0, sizeof(float) * m_plane);
             }
-            blk_run(L, G, u, y, sgn, base, 1, sx - 1, ok);
-            int okx[18]; /* end columns: also the far node's X */
-            for (int e = 0; e < 2; e++) {
-                const int X = e ? sx - 1 : 0;
-                for (int k = 0; k < 18; k++) {
-                    const int Xn = X + (k % 2 ? -1 : 1) * LAT_DIR[k / 2][0];
-                    okx[k] = ok[k] && Xn >= 0 && Xn < sx;
+        }
+        for (int col = 0; col < 3; col++) {
+#pragma omp for schedule(static)
+            for (int Z = col; Z < sz; Z += 3)
+                for (int d = 0; d < LAT_NDIR; d++) {
+                    int lo[3], hi[3];
+                    lat_dir_range(L, d, lo, hi);
+                    if (Z < lo[2] || Z > hi[2])
+                        continue;
+                    const long off = L->off[d];
+                    const int m = hi[0] - lo[0] + 1;
+                    for (int Y = lo[1]; Y <= hi[1]; Y++) {
+                        const size_t i0 = lattice_node(L, lo[0], Y, Z);
+                        const float *g = G + (LAT_HB * (size_t)d) * n + i0;
+                        const uint8_t *al = L->alive + (size_t)d * n + i0;
+                        float *y0 = y + i0, *y1 = y + n + i0, *y2 = y + 2 * n + i0;
+                        if (off >= m || -off >= m)
+                            blk_row_apart(m, sgn, y0, y1, y2, y0 + off, y1 + off, y2 + off, u + i0, u + n + i0,
+                                          u + 2 * n + i0, off, g, g + n, g + 2 * n, g + 3 * n, al);
+                        else
+                            blk_row(m, sgn, y0, y1, y2, u + i0, u + n + i0, u + 2 * n + i0, off, g, g + n, g + 2 * n,
+                                    g + 3 * n, al);
+                    }
                 }
-                blk_run(L, G, u, y, sgn, base, X, X + 1, okx);
-            }
         }
     }
 }
