@@ -304,9 +304,15 @@ fail:
     return rc;
 }
 
-/* Start of the step solve: x <- 2 x_k - x_{k-1} if step k broke nothing (a smooth
- * drying drift extrapolates to second order; at 50^3 in stage 1 half the steps then
- * need no Newton iteration: 13.3 s -> 3.5 s of step solves for 0-20 h), x_prev <- x_k. */
+/* The step predictor: x_{k+1} ~ x_k + d_k, with d_k = x_k^solved - x_{k-1} what the
+ * last step's drying alone moved (its step solve, before the cascade); the crack
+ * openings of a cascade are not smooth and are not extrapolated. x_prev holds
+ * x_k - d_k, so that the prediction is 2 x_k - x_prev, which for a step that broke
+ * nothing is 2 x_k - x_{k-1}: a smooth drying drift extrapolated to second order (at
+ * 50^3 in stage 1 half the steps then need no Newton iteration: 13.3 s -> 3.5 s of step
+ * solves for 0-20 h). Until 2026-12-20 steps after a step with breaks started from x_k;
+ * in the late, heavily cracked stage each then took ~25 inner iterations.
+ * Start of the step solve: x <- 2 x_k - x_prev (once x_prev is set), x_prev <- x_k. */
 static void predict_positions(struct sim *s)
 {
     const size_t n3 = 3 * lattice_n_nodes(s->lat);
@@ -319,6 +325,18 @@ static void predict_positions(struct sim *s)
             x[i] = 2.0 * xk - xp[i];
         xp[i] = xk;
     }
+}
+
+/* x_prev <- x - x_prev: after the step solve d_k (x_prev held x_k), after the cascade
+ * x_{k+1} - d_k. */
+static void predict_record(struct sim *s)
+{
+    const size_t n3 = 3 * lattice_n_nodes(s->lat);
+    const double *x = lattice_positions_const(s->lat);
+    double *xp = s->x_prev;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n3; i++)
+        xp[i] = x[i] - xp[i];
 }
 
 /* elastic.precond: current switches at the first cascade break; auto when a step's
@@ -369,6 +387,7 @@ int sim_step(struct sim *s, df_error *e)
         return rc;
     s->n_relax_step++;
     s->step_iterations += rs.iterations;
+    predict_record(s); /* d_k */
     double t2 = progress_now();
     s->wall_step_relax += t2 - t1;
     struct break_ctx c = {s, t, k, 0};
@@ -380,7 +399,8 @@ int sim_step(struct sim *s, df_error *e)
     update_precond_mode(s, nb, fs->relax_global - glob0, fs->inner_global - inner0);
     s->wall_cascade += progress_now() - t2;
     s->n_breaks += nb;
-    s->predict_ok = nb == 0;
+    predict_record(s); /* x_{k+1} - d_k */
+    s->predict_ok = 1;
     if (nb > s->max_cascade)
         s->max_cascade = nb;
     s->step = k;

@@ -85,10 +85,10 @@ struct sim {
     double until_h;           /* [runtime] sim_run stops (with a checkpoint) at this time; INFINITY: t_end */
     int lock_fd;              /* [runtime] outdir_lock of dir, held from sim_alloc to sim_free */
 
-    /* predictor of the step solve: x_{k+1} ~ 2 x_k - x_{k-1} when step k broke nothing
-     * (the drying drift is smooth; crack openings are not) */
-    double *x_prev;           /* [ckpt if predict_ok] equilibrium positions of the previous step */
-    int predict_ok;           /* [ckpt] 1: x_prev holds step k-1 and step k had no breaks */
+    /* predictor of the step solve: x_{k+1} ~ x_k + d_k, d_k what the drying of step k
+     * alone moved (the drying drift is smooth; crack openings are not): run.c */
+    double *x_prev;           /* [ckpt if predict_ok] x_k - d_k (= x_{k-1} after a step without breaks) */
+    int predict_ok;           /* [ckpt] 1: x_prev is set (every step after the first of a run) */
     frac_stats frac_base;     /* [ckpt] cascade counters from before a resume (issue 5): run_stats.tsv
                                * and checkpoints report frac_base + frac_get_stats(frac)
                                * for the fields of SIM_FRAC_COUNTERS */
