@@ -35,6 +35,7 @@ static const key_desc KEYS[] = {
     {"lattice", "N_x", K_INT, OFF(lattice.N_x), 2, 1000, 0, NULL, "lattice cells along x (nodes N_x+1), integer >= 2"},
     {"lattice", "N_y", K_INT, OFF(lattice.N_y), 2, 1000, 0, NULL, "lattice cells along y, integer >= 2"},
     {"lattice", "N_z", K_INT, OFF(lattice.N_z), 2, 1000, 0, NULL, "lattice cells along z (depth), integer >= 2"},
+    {"lattice", "boundary_xy", K_ENUM, OFF(lattice.boundary_xy), 0, 0, 0, "free|periodic", "lateral boundaries: free (the paper's block with free sides) | periodic (x and y wrap: N_x x N_y nodes per layer, the periods L_x = N_x a0, L_y = N_y a0 relaxed with the positions, zero mean lateral stress; N_x, N_y >= 3; docs/periodic.md)"},
     {"lattice", "L_x", K_DBL, OFF(lattice.L_x), 0, 0, POS, NULL, "system size along x [cm]"},
     {"lattice", "L_y", K_DBL, OFF(lattice.L_y), 0, 0, POS, NULL, "system size along y [cm]"},
     {"lattice", "L_z", K_DBL, OFF(lattice.L_z), 0, 0, POS, NULL, "system depth [cm]"},
@@ -84,7 +85,7 @@ static const key_desc KEYS[] = {
 void params_default(df_params *p)
 {
     memset(p, 0, sizeof *p);
-    p->lattice = (lattice_params){50, 50, 50, 2.5, 2.5, 2.5};
+    p->lattice = (lattice_params){50, 50, 50, 2.5, 2.5, 2.5, BOUNDARY_FREE};
     p->water.rho_L = 1.0e3;
     p->water.rho_V0 = 1.7e-2;
     p->water.theta_S = 0.5;

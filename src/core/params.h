@@ -22,9 +22,12 @@ typedef enum { STOP_FORCE = 0, STOP_ENERGY = 1 } stop_rule;
 typedef enum { PRECOND_AUTO = 0, PRECOND_CURRENT = 1, PRECOND_REFERENCE = 2 } precond_mode;
 typedef enum { BREAK_TENSION = 0, BREAK_MAGNITUDE = 1 } break_mode;
 
+typedef enum { BOUNDARY_FREE = 0, BOUNDARY_PERIODIC = 1 } boundary_kind;
+
 typedef struct lattice_params {
-    int N_x, N_y, N_z;        /* lattice cells per axis (nodes = N+1) */
+    int N_x, N_y, N_z;        /* lattice cells per axis (nodes = N+1; periodic x, y: N nodes, period N a0) */
     double L_x, L_y, L_z;     /* system size [cm] */
+    boundary_kind boundary_xy; /* free (the paper's block) | periodic in x and y (docs/periodic.md) */
 } lattice_params;
 
 typedef struct water_params {

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "lattice/stencil.h"
 #include "core/progress.h"
 
 struct frac_state {
@@ -223,6 +224,9 @@ static void update_forces(frac_state *f, const int lo[3], const int hi[3])
 static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
 {
     const double *r = lattice_positions_const(f->lat);
+    const lat_stencil S = lattice_stencil(f->lat);
+    double per[2];
+    lattice_periods(f->lat, per);
 #pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > LAT_PAR_NODES)
     for (int Z = lo[2]; Z <= hi[2]; Z++)
         for (int Y = lo[1]; Y <= hi[1]; Y++)
@@ -231,14 +235,17 @@ static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
                 double F[3] = {0, 0, 0};
                 for (int d = 0; d < LAT_NDIR; d++)
                     for (int sgn = 1; sgn >= -1; sgn -= 2) {
-                        int X2 = X + sgn * LAT_DIR[d][0], Y2 = Y + sgn * LAT_DIR[d][1], Z2 = Z + sgn * LAT_DIR[d][2];
-                        if (X2 < 0 || X2 >= f->sx || Y2 < 0 || Y2 >= f->sy || Z2 < 0 || Z2 >= f->sz)
+                        const int p[3] = {X, Y, Z};
+                        int q[3], w[2];
+                        if (!lat_st_far(&S, d, sgn, p, q, w))
                             continue;
-                        size_t b = node_at(f, X2, Y2, Z2);
+                        size_t b = node_at(f, q[0], q[1], q[2]);
                         double fs = f->force[(size_t)d * f->nn + (sgn > 0 ? a : b)];
                         if (fs == 0.0)
                             continue;
                         double u0 = r[3 * b] - r[3 * a], u1 = r[3 * b + 1] - r[3 * a + 1], u2 = r[3 * b + 2] - r[3 * a + 2];
+                        if (w[0] | w[1]) /* across a periodic seam: the image of b */
+                            u0 += w[0] * per[0], u1 += w[1] * per[1];
                         double len = sqrt(u0 * u0 + u1 * u1 + u2 * u2);
                         if (len <= 0)
                             continue;

@@ -43,10 +43,14 @@ double lattice_machine_bytes(void)
 int lattice_create(const df_params *p, lattice **out, df_error *e)
 {
     *out = NULL;
-    int sx = p->lattice.N_x + 1, sy = p->lattice.N_y + 1, sz = p->lattice.N_z + 1;
+    /* periodic in x and y: N nodes per row (node N is node 0), else N + 1 */
+    const int per = p->lattice.boundary_xy == BOUNDARY_PERIODIC;
+    int sx = p->lattice.N_x + !per, sy = p->lattice.N_y + !per, sz = p->lattice.N_z + 1;
     if (sx < 2 || sy < 2 || sz < 2 || sx > LAT_MAXROW || sy > LAT_MAXROW || sz > LAT_MAXROW)
         return df_error_set(e, DF_EINPUT, "lattice: N_x, N_y, N_z must be in [1, %d] (got %d, %d, %d)", LAT_MAXROW - 1,
-                            sx - 1, sy - 1, sz - 1);
+                            p->lattice.N_x, p->lattice.N_y, p->lattice.N_z);
+    if (per && (sx < 3 || sy < 3))
+        return df_error_set(e, DF_EINPUT, "lattice: boundary_xy = periodic needs N_x, N_y >= 3 (got %d, %d)", sx, sy);
     /* Refuse up front what cannot fit, with a clear message instead of the OOM
      * killer mid-run (an ensemble's --jobs checks the sum: ens_run_all). */
     double need = lattice_run_bytes(p), have = lattice_machine_bytes();
@@ -60,12 +64,15 @@ int lattice_create(const df_params *p, lattice **out, df_error *e)
     L->sy = sy;
     L->sz = sz;
     L->n = (size_t)sx * sy * sz;
+    L->periodic = per;
+    L->st = (lat_stencil){{sx, sy, sz}, per};
+    L->ndof = 3 * L->n + (per ? 2 : 0);
     L->theta_S = p->water.theta_S;
     L->kappa = p->elastic.kappa;
     L->exact_hessian = 1;
     L->rest = malloc(sizeof(double) * LAT_NDIR * sz);
     L->theta = malloc(sizeof(double) * sz);
-    L->x = bigmem_alloc(sizeof(double) * 3 * L->n);
+    L->x = bigmem_alloc(sizeof(double) * L->ndof);
     L->broken = bigmem_alloc((size_t)LAT_NDIR * L->n);
     L->alive = bigmem_alloc((size_t)LAT_NDIR * L->n);
     if (!L->rest || !L->theta || !L->x || !L->broken || !L->alive) {
@@ -109,6 +116,17 @@ void lattice_dims(const lattice *L, int *sx, int *sy, int *sz)
     *sz = L->sz;
 }
 size_t lattice_n_nodes(const lattice *L) { return L->n; }
+size_t lattice_n_dof(const lattice *L) { return L->ndof; }
+int lattice_periodic(const lattice *L) { return L->periodic; }
+lat_stencil lattice_stencil(const lattice *L) { return L->st; }
+
+void lattice_periods(const lattice *L, double per[2])
+{
+    per[0] = L->periodic ? L->x[3 * L->n] : 0.0;
+    per[1] = L->periodic ? L->x[3 * L->n + 1] : 0.0;
+}
+
+size_t lattice_spring_far(const lattice *L, size_t sid, int w[2]) { return lat_slot_far(L, sid, w); }
 size_t lattice_node(const lattice *L, int X, int Y, int Z) { return (size_t)X + (size_t)L->sx * (Y + (size_t)L->sy * Z); }
 size_t lattice_n_slots(const lattice *L) { return (size_t)LAT_NDIR * L->n; }
 size_t lattice_spring_id(const lattice *L, int X, int Y, int Z, int d) { return (size_t)d * L->n + lattice_node(L, X, Y, Z); }
@@ -183,10 +201,14 @@ double lattice_rest_length(const lattice *L, size_t sid)
 
 double lattice_spring_length(const lattice *L, size_t sid)
 {
-    int d = (int)(sid / L->n);
-    size_t i = sid % L->n, j = (size_t)((long)i + L->off[d]);
+    int w[2];
+    size_t i = sid % L->n, j = lat_slot_far(L, sid, w);
     const double *xi = L->x + 3 * i, *xj = L->x + 3 * j;
     double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+    if (w[0] | w[1]) { /* across a periodic seam: the image of the far end */
+        dx += w[0] * L->x[3 * L->n];
+        dy += w[1] * L->x[3 * L->n + 1];
+    }
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
@@ -251,7 +273,7 @@ static void split_energy(const lattice *L, double *E_node, double *E_layer)
                     double h = 0.5 * spring_energy(L, sid);
                     if (E_node) {
                         E_node[i] += h;
-                        E_node[(size_t)((long)i + L->off[d])] += h;
+                        E_node[lat_slot_far(L, sid, NULL)] += h;
                     }
                     if (E_layer) {
                         E_layer[Z] += h;
@@ -286,6 +308,10 @@ void lattice_reset_positions(lattice *L)
                 r[1] = Y;
                 r[2] = Z;
             }
+    if (L->periodic) { /* the periods of the undeformed lattice: N a0 */
+        L->x[3 * L->n] = L->sx;
+        L->x[3 * L->n + 1] = L->sy;
+    }
 }
 
 int lat_clip_box(const lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3])
@@ -318,10 +344,9 @@ static inline __attribute__((always_inline)) void hess_scalars(double kk, double
 
 /* One row of springs of direction d: nodes base+X0 .. base+X0+m-1 (two-pass:
  * vectorisable spring loop into row buffers, then the two scatter loops). */
-static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, const double *x,
+static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, long off, const double *x,
                          const double *v, const float *G, double *y, double *fx, double *fy, double *fz, double *ee)
 {
-    const long off = L->off[d];
     const double kd = L->k[d];
     const uint8_t *br = L->broken + (size_t)d * L->n + i0;
     const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
@@ -395,6 +420,68 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
     return e;
 }
 
+/* The same operations for the springs of a run that crosses a periodic seam: the
+ * far end's image x_j + w L (L the periods, x[3n], x[3n+1]), the periods' share of
+ * v likewise, and the period entries of y, dE/dL = sum w f, into pg. Scalar: a
+ * wrapping run is one column or one row of a plane. */
+static double wrap_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, long off, const int w[2],
+                          const double *x, const double *v, const float *G, double *y, double pg[2])
+{
+    const size_t n = L->n;
+    const double kd = L->k[d], gn = L->exact_hessian ? 0.0 : 1.0;
+    const double *per = x ? x + 3 * n : NULL, *vper = v ? v + 3 * n : NULL;
+    const int *o = LAT_DIR[d];
+    const double inv = 1.0 / L->a0[d], nx = o[0] * inv, ny = o[1] * inv, nz = o[2] * inv;
+    double e = 0.0;
+    for (int t = 0; t < m; t++) {
+        const size_t i = i0 + (size_t)t, j = (size_t)((long)i + off), sid = (size_t)d * n + i;
+        const double kk = kd * (double)(1 - L->broken[sid]);
+        double r[3] = {0, 0, 0}, u[3] = {0, 0, 0}, f[3];
+        if (x) {
+            for (int c = 0; c < 3; c++)
+                r[c] = x[3 * j + c] - x[3 * i + c];
+            r[0] += w[0] * per[0];
+            r[1] += w[1] * per[1];
+        }
+        if (v) {
+            for (int c = 0; c < 3; c++)
+                u[c] = v[3 * j + c] - v[3 * i + c];
+            u[0] += w[0] * vper[0];
+            u[1] += w[1] * vper[1];
+        }
+        if (op == LAT_OP_GRAD) {
+            double l = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), dl = l - a;
+            e += 0.5 * kk * dl * dl;
+            double c = kk * dl / (l + (double)(l == 0.0));
+            for (int q = 0; q < 3; q++)
+                f[q] = c * r[q];
+        } else if (op == LAT_OP_HESS) {
+            double c1, c2;
+            hess_scalars(kk, a, r[0] * r[0] + r[1] * r[1] + r[2] * r[2], gn, &c1, &c2);
+            c2 *= r[0] * u[0] + r[1] * u[1] + r[2] * u[2];
+            for (int q = 0; q < 3; q++)
+                f[q] = c1 * u[q] + c2 * r[q];
+        } else if (op == LAT_OP_BLK) {
+            const float *g0 = G + (LAT_HB * (size_t)d) * n + i;
+            double msk = (double)(1 - L->broken[sid]), c1 = msk * (double)g0[0];
+            double wv[3] = {g0[n], g0[2 * n], g0[3 * n]};
+            double wu = msk * (wv[0] * u[0] + wv[1] * u[1] + wv[2] * u[2]);
+            for (int q = 0; q < 3; q++)
+                f[q] = c1 * u[q] + wu * wv[q];
+        } else {
+            double nu = kk * (nx * u[0] + ny * u[1] + nz * u[2]);
+            f[0] = nu * nx, f[1] = nu * ny, f[2] = nu * nz;
+        }
+        for (int q = 0; q < 3; q++) {
+            y[3 * i + q] -= f[q];
+            y[3 * j + q] += f[q];
+        }
+        pg[0] += w[0] * f[0];
+        pg[1] += w[1] * f[1];
+    }
+    return e;
+}
+
 /* Start-node range [r0,r1] of the springs of direction d with at least one end in
  * box [lo,hi] (and the far end inside the lattice). */
 static void box_dir_range(const lattice *L, int d, const int lo[3], const int hi[3], int r0[3], int r1[3])
@@ -413,7 +500,7 @@ static void box_dir_range(const lattice *L, int d, const int lo[3], const int hi
 }
 
 static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, const double *v, const float *G,
-                           double *y, const int lo[3], const int hi[3])
+                           double *y, const int lo[3], const int hi[3], double pg[2])
 {
     double fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW], ee[LAT_MAXROW];
     double e = 0.0;
@@ -423,17 +510,33 @@ static double plane_kernel(const lattice *L, lat_op op, int Z, const double *x, 
         if (Z < r0[2] || Z > r1[2] || r0[0] > r1[0])
             continue;
         double a = L->rest[d * L->sz + Z];
-        for (int Y = r0[1]; Y <= r1[1]; Y++)
-            e += row_kernel(L, op, d, a, lattice_node(L, r0[0], Y, Z), r1[0] - r0[0] + 1, x, v, G, y, fx, fy, fz, ee);
+        for (int Y = r0[1]; Y <= r1[1]; Y++) {
+            lat_seg sg[2];
+            const int ns = lat_st_row_segs(&L->st, d, Y, Z, r0[0], r1[0], sg);
+            for (int k = 0; k < ns; k++) {
+                const size_t i0 = lattice_node(L, sg[k].x0, Y, Z);
+                const int m = sg[k].x1 - sg[k].x0 + 1;
+                if (sg[k].w[0] | sg[k].w[1])
+                    e += wrap_kernel(L, op, d, a, i0, m, sg[k].off, sg[k].w, x, v, G, y, pg);
+                else
+                    e += row_kernel(L, op, d, a, i0, m, sg[k].off, x, v, G, y, fx, fy, fz, ee);
+            }
+        }
     }
     return e;
 }
 
 static double kernel_driver(const lattice *L, lat_op op, const double *x, const double *v, const float *G, double *y,
-                            const int lo[3], const int hi[3])
+                            const int lo_in[3], const int hi_in[3])
 {
     int glo[3], ghi[3];
     int s[3] = {L->sx, L->sy, L->sz};
+    /* periodic: always the whole lattice (every box entry is right, and the energy
+     * differs from the box's by a constant of the box nodes); y carries the periods'
+     * gradient dE/dL (y[3n], y[3n+1]), summed per plane, then in plane order */
+    const int full[3] = {0, 0, 0}, fullhi[3] = {s[0] - 1, s[1] - 1, s[2] - 1};
+    const int *lo = L->periodic ? full : lo_in, *hi = L->periodic ? fullhi : hi_in;
+    double pgp[LAT_MAXROW][2];
     for (int c = 0; c < 3; c++) {
         glo[c] = lo[c] > 0 ? lo[c] - 1 : 0;
         ghi[c] = hi[c] < s[c] - 1 ? hi[c] + 1 : s[c] - 1;
@@ -450,13 +553,22 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, const 
         /* springs from plane Z touch planes Z-1..Z+1: planes of one colour (Z mod 3) never collide */
         for (int col = 0; col < 3; col++) {
 #pragma omp for schedule(static)
-            for (int Z = z0 + col; Z <= z1; Z += 3)
-                ep[Z] = plane_kernel(L, op, Z, x, v, G, y, lo, hi);
+            for (int Z = z0 + col; Z <= z1; Z += 3) {
+                pgp[Z][0] = pgp[Z][1] = 0.0;
+                ep[Z] = plane_kernel(L, op, Z, x, v, G, y, lo, hi, pgp[Z]);
+            }
         }
     }
     double e = 0.0;
     for (int Z = z0; Z <= z1; Z++)
         e += ep[Z];
+    if (L->periodic) {
+        double g0 = 0.0, g1 = 0.0;
+        for (int Z = z0; Z <= z1; Z++)
+            g0 += pgp[Z][0], g1 += pgp[Z][1];
+        y[3 * L->n] = g0;
+        y[3 * L->n + 1] = g1;
+    }
     return e;
 }
 
@@ -533,21 +645,27 @@ size_t lattice_hess_block_floats(const lattice *L) { return LAT_HB * (size_t)LAT
  * for slot (d, i); invalid slots are not written (zero from the allocation). Rows
  * of valid slots are contiguous in X: the loop vectorises, square root included. */
 /* The blocks of one run of m slots of direction d from node (X0, Y, Z). */
-static void hess_block_run(const lattice *L, const double *x, float *G, int d, int X0, int Y, int Z, int m)
+static void hess_block_run(const lattice *L, const double *x, float *G, int d, int X0, int Y, int Z, int m, long off,
+                           const int w[2])
 {
+    /* across a periodic seam: the far end's image (w = 0 on free lattices) */
+    const double shx = w[0] ? w[0] * x[3 * L->n] : 0.0, shy = w[1] ? w[1] * x[3 * L->n + 1] : 0.0;
+    const int sh = w[0] | w[1];
     const size_t n = L->n;
     const float gnf = L->exact_hessian ? 0.0f : 1.0f;
     const float kf = (float)L->k[d], af = (float)L->rest[d * L->sz + Z];
     const size_t i0 = lattice_node(L, X0, Y, Z);
     float *restrict g0 = G + (LAT_HB * (size_t)d) * n + i0, *restrict g1 = g0 + n, *restrict g2 = g1 + n,
                     *restrict g3 = g2 + n;
-    const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + L->off[d]);
+    const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
     for (int t = 0; t < m; t++) {
         /* the spring vector in double (differences of positions ~N), the
          * rest in single precision: c1 = k(1 - a/l) keeps an absolute error
          * ~1e-7 k, far below what the inner CG's operator needs */
-        const float r0 = (float)(xj[3 * t] - xi[3 * t]), r1 = (float)(xj[3 * t + 1] - xi[3 * t + 1]),
-                    r2 = (float)(xj[3 * t + 2] - xi[3 * t + 2]);
+        double d0 = xj[3 * t] - xi[3 * t], d1 = xj[3 * t + 1] - xi[3 * t + 1];
+        if (sh)
+            d0 += shx, d1 += shy;
+        const float r0 = (float)d0, r1 = (float)d1, r2 = (float)(xj[3 * t + 2] - xi[3 * t + 2]);
         const float l = sqrtf(r0 * r0 + r1 * r1 + r2 * r2);
         const float il = 1.0f / (l + (float)(l == 0.0f));
         float c = kf * (1.0f - af * il);
@@ -570,8 +688,12 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
             lat_dir_range(L, d, lo, hi);
             if (Z < lo[2] || Z > hi[2])
                 continue;
-            for (int Y = lo[1]; Y <= hi[1]; Y++)
-                hess_block_run(L, x, G, d, lo[0], Y, Z, hi[0] - lo[0] + 1);
+            for (int Y = lo[1]; Y <= hi[1]; Y++) {
+                lat_seg sg[2];
+                const int ns = lat_st_row_segs(&L->st, d, Y, Z, lo[0], hi[0], sg);
+                for (int q = 0; q < ns; q++)
+                    hess_block_run(L, x, G, d, sg[q].x0, Y, Z, sg[q].x1 - sg[q].x0 + 1, sg[q].off, sg[q].w);
+            }
         }
 }
 
@@ -579,14 +701,22 @@ void lattice_hess_blocks(const lattice *L, const double *x, float *G)
  * lat_kernel visits for that box); other slots are not touched. */
 void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const int lo[3], const int hi[3])
 {
+    if (L->periodic) { /* as lat_kernel: the whole lattice */
+        lattice_hess_blocks(L, x, G);
+        return;
+    }
     for (int d = 0; d < LAT_NDIR; d++) {
         int r0[3], r1[3];
         box_dir_range(L, d, lo, hi, r0, r1);
         if (r0[0] > r1[0] || r0[1] > r1[1] || r0[2] > r1[2])
             continue;
         for (int Z = r0[2]; Z <= r1[2]; Z++)
-            for (int Y = r0[1]; Y <= r1[1]; Y++)
-                hess_block_run(L, x, G, d, r0[0], Y, Z, r1[0] - r0[0] + 1);
+            for (int Y = r0[1]; Y <= r1[1]; Y++) {
+                lat_seg sg[2];
+                const int ns = lat_st_row_segs(&L->st, d, Y, Z, r0[0], r1[0], sg);
+                for (int q = 0; q < ns; q++)
+                    hess_block_run(L, x, G, d, sg[q].x0, Y, Z, sg[q].x1 - sg[q].x0 + 1, sg[q].off, sg[q].w);
+            }
     }
 }
 
@@ -659,19 +789,14 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
         }
         for (int Y = 0; Y < sy; Y++) {
             const size_t base = lattice_node(L, 0, Y, Z);
-            for (int k = 0; k < 18; k++) {
-                const int *o = LAT_DIR[k / 2], sg = k % 2 ? -1 : 1;
-                const int Yn = Y + sg * o[1], Zn = Z + sg * o[2];
-                ok[k] = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
-            }
+            for (int k = 0; k < 18; k++)
+                ok[k] = lat_st_row_inside(&L->st, k / 2, k % 2 ? -1 : 1, Y, Z);
             blk_run(L, G, u, y, sgn, base, 1, sx - 1, ok);
             int okx[18]; /* end columns: also the far node's X */
             for (int e = 0; e < 2; e++) {
                 const int X = e ? sx - 1 : 0;
-                for (int k = 0; k < 18; k++) {
-                    const int Xn = X + (k % 2 ? -1 : 1) * LAT_DIR[k / 2][0];
-                    okx[k] = ok[k] && Xn >= 0 && Xn < sx;
-                }
+                for (int k = 0; k < 18; k++)
+                    okx[k] = ok[k] && lat_st_col_inside(&L->st, k / 2, k % 2 ? -1 : 1, X);
                 blk_run(L, G, u, y, sgn, base, X, X + 1, okx);
             }
         }
@@ -703,7 +828,7 @@ double lattice_max_residual_box(const lattice *L, const int lo[3], const int hi[
     int clo[3], chi[3];
     if (!lat_clip_box(L, lo, hi, clo, chi))
         return 0.0;
-    double *g = malloc(sizeof(double) * 3 * L->n);
+    double *g = malloc(sizeof(double) * L->ndof);
     if (!g)
         return INFINITY;
     lat_kernel(L, LAT_OP_GRAD, L->x, NULL, g, clo, chi);
@@ -716,8 +841,23 @@ double lattice_max_residual_box(const lattice *L, const int lo[3], const int hi[
                 if (isnan(f) || f > m)
                     m = f; /* NaN propagates */
             }
+    if (L->periodic && clo[0] == 0 && clo[1] == 0 && clo[2] == 0 && chi[0] == L->sx - 1 && chi[1] == L->sy - 1 &&
+        chi[2] == L->sz - 1) {
+        double f = lattice_period_residual(L, g);
+        if (isnan(f) || f > m)
+            m = f;
+    }
     free(g);
     return m;
+}
+
+double lattice_period_residual(const lattice *L, const double *g)
+{
+    if (!L->periodic)
+        return 0.0;
+    /* dE/dL_x = -(x force across the seam plane) = -(mean sigma_xx) L_y L_z: per node of the plane */
+    double fx = fabs(g[3 * L->n]) / ((double)L->sy * L->sz), fy = fabs(g[3 * L->n + 1]) / ((double)L->sx * L->sz);
+    return isnan(fx) || fx > fy ? fx : fy;
 }
 
 double lattice_max_residual(const lattice *L)
@@ -747,7 +887,6 @@ void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3
             int vlo[3], vhi[3];
             lat_dir_range(L, d, vlo, vhi);
             const double k = L->k[d], a = L->rest[d * L->sz + Z];
-            const long off = L->off[d];
             for (int Y = clo[1]; Y <= chi[1]; Y++) {
                 size_t base = lattice_node(L, 0, Y, Z);
                 double *Fr = F + (size_t)d * L->n + base;
@@ -761,11 +900,26 @@ void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3
                         Fr[X] = 0.0; /* invalid slot */
                 if (a0 > a1)
                     continue; /* no far end in the lattice: base + off may lie outside x (fuzz_ckpt_meta, UBSan) */
-                const double *xi = L->x + 3 * base, *xj = L->x + 3 * (size_t)((long)base + off);
-                for (int X = a0; X <= a1; X++) {
-                    double dx = xj[3 * X] - xi[3 * X], dy = xj[3 * X + 1] - xi[3 * X + 1], dz = xj[3 * X + 2] - xi[3 * X + 2];
-                    double f = k * (sqrt(dx * dx + dy * dy + dz * dz) - a);
-                    Fr[X] = br[X] ? 0.0 : f;
+                lat_seg sg[2];
+                const int ns = lat_st_row_segs(&L->st, d, Y, Z, a0, a1, sg);
+                for (int q = 0; q < ns; q++) {
+                    const long off = sg[q].off;
+                    const double *xi = L->x + 3 * base, *xj = L->x + 3 * (size_t)((long)base + off);
+                    if (sg[q].w[0] | sg[q].w[1]) { /* across a periodic seam: the far end's image */
+                        const double sx_ = sg[q].w[0] * L->x[3 * L->n], sy_ = sg[q].w[1] * L->x[3 * L->n + 1];
+                        for (int X = sg[q].x0; X <= sg[q].x1; X++) {
+                            double dx = xj[3 * X] - xi[3 * X] + sx_, dy = xj[3 * X + 1] - xi[3 * X + 1] + sy_,
+                                   dz = xj[3 * X + 2] - xi[3 * X + 2];
+                            double f = k * (sqrt(dx * dx + dy * dy + dz * dz) - a);
+                            Fr[X] = br[X] ? 0.0 : f;
+                        }
+                        continue;
+                    }
+                    for (int X = sg[q].x0; X <= sg[q].x1; X++) {
+                        double dx = xj[3 * X] - xi[3 * X], dy = xj[3 * X + 1] - xi[3 * X + 1], dz = xj[3 * X + 2] - xi[3 * X + 2];
+                        double f = k * (sqrt(dx * dx + dy * dy + dz * dz) - a);
+                        Fr[X] = br[X] ? 0.0 : f;
+                    }
                 }
             }
         }
@@ -929,14 +1083,12 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
             const uint8_t *BB[18];
             float KD[18];
             for (int d = 0; d < LAT_NDIR; d++) {
-                const int *o = LAT_DIR[d];
                 const long off = L->off[d];
                 const uint8_t *br = L->alive + (size_t)d * n + base;
                 const float kd = (float)(sgn * (d < 3 ? L->k[d] : 0.5 * L->k[d]));
                 for (int pass = 0; pass < 2; pass++) {
                     int k = 2 * d + pass;
-                    int Yn = pass ? Y - o[1] : Y + o[1], Zn = pass ? Z - o[2] : Z + o[2];
-                    int ok = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
+                    int ok = lat_st_row_inside(&L->st, d, pass ? -1 : 1, Y, Z);
                     OFF[k] = ok ? (pass ? -off : off) : 0;
                     BB[k] = ok ? (pass ? br - off : br) : br;
                     KD[k] = ok ? kd : 0.0f;
@@ -957,8 +1109,7 @@ void lat_k0_residual_soa(const lattice *L, const float *r, const float *u, float
                 int X = e ? sx - 1 : 0;
                 for (int k = 0; k < 18; k++) {
                     const int d = k / 2, pass = k % 2, A = CA[d], B = CB[d];
-                    const int *o = LAT_DIR[d];
-                    if (KD[k] == 0.0f || (pass == 0 && X + o[0] >= sx) || (pass == 1 && X - o[0] < 0))
+                    if (KD[k] == 0.0f || !lat_st_col_inside(&L->st, d, pass ? -1 : 1, X))
                         continue;
                     const long of = OFF[k];
                     float du = uc[A][X + of] - uc[A][X];

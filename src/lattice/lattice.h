@@ -38,9 +38,17 @@ double lattice_machine_bytes(void);
 int lattice_create(const df_params *p, lattice **out, df_error *e);
 void lattice_free(lattice *lat);
 
-/* Node counts per axis (N+1) and total. */
+/* Node counts per axis (N+1; periodic x, y: N) and total. */
 void lattice_dims(const lattice *lat, int *sx, int *sy, int *sz);
 size_t lattice_n_nodes(const lattice *lat);
+/* lattice.boundary_xy = periodic: x and y wrap (stencil.h, docs/periodic.md). */
+int lattice_periodic(const lattice *lat);
+/* The unknowns: 3n positions, then on periodic lattices the periods L_x, L_y
+ * (lattice units), so 3n + 2. "3n" in this code means the positions only;
+ * lattice_positions, gradients and Hessian products hold n_dof doubles. */
+size_t lattice_n_dof(const lattice *lat);
+/* The current periods L_x, L_y (0, 0 on free lattices). */
+void lattice_periods(const lattice *lat, double per[2]);
 size_t lattice_node(const lattice *lat, int X, int Y, int Z);
 
 /* Spring slots: 9 * n_nodes. */
@@ -48,6 +56,9 @@ size_t lattice_n_slots(const lattice *lat);
 size_t lattice_spring_id(const lattice *lat, int X, int Y, int Z, int d);
 int lattice_slot_valid(const lattice *lat, size_t sid);            /* far end inside */
 void lattice_spring_ends(const lattice *lat, size_t sid, int *X, int *Y, int *Z, int *d);
+/* Far-end node of a valid slot; w (may be NULL): the periods crossed in x, y
+ * (the spring vector is r_far - r_start + w_x L_x e_x + w_y L_y e_y). */
+size_t lattice_spring_far(const lattice *lat, size_t sid, int w[2]);
 size_t lattice_n_springs(const lattice *lat);                      /* valid slots */
 
 int lattice_is_broken(const lattice *lat, size_t sid);
@@ -69,18 +80,25 @@ void lattice_layer_energy(const lattice *lat, double *E_layer);
 /* Energy per node (n_nodes values), same split. */
 void lattice_node_energy(const lattice *lat, double *E_node);
 
-/* Positions, interleaved xyz (3*n_nodes doubles), lattice units. */
+/* Positions, interleaved xyz (3*n_nodes doubles), lattice units; on periodic
+ * lattices followed by the periods L_x, L_y (lattice_n_dof doubles in all). */
 double *lattice_positions(lattice *lat);
 const double *lattice_positions_const(const lattice *lat);
-/* Reset to the undeformed lattice r = (X,Y,Z). */
+/* Reset to the undeformed lattice r = (X,Y,Z) (periods N_x, N_y). */
 void lattice_reset_positions(lattice *lat);
 
-/* Energy and gradient g = dE/dr (force = -g) at positions x (3*n_nodes).
+/* Energy and gradient g = dE/dr (force = -g) at positions x (n_dof: on periodic
+ * lattices g[3n], g[3n+1] = dE/dL_x, dE/dL_y at fixed positions).
  * Deterministic for any thread count. Returns energy. */
 double lattice_energy_grad(const lattice *lat, const double *x, double *g);
 
-/* max over nodes of |F_alpha| at the current positions. */
+/* max over nodes of |F_alpha| at the current positions; on periodic lattices also
+ * lattice_period_residual. */
 double lattice_max_residual(const lattice *lat);
+/* Periodic: the period part of a gradient g (n_dof) as a force per node,
+ * max(|dE/dL_x| / (n_y n_z), |dE/dL_y| / (n_x n_z)) = |mean lateral stress| a0^2
+ * (dE/dL_x is minus the x force across the seam plane); 0 on free lattices. */
+double lattice_period_residual(const lattice *lat, const double *g);
 
 /* Broken-flag array access for checkpoints: one byte per slot (1 = broken). */
 const uint8_t *lattice_broken_flags(const lattice *lat);

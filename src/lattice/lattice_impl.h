@@ -6,12 +6,16 @@
 #define DF_LATTICE_IMPL_H
 
 #include "lattice/lattice.h"
+#include "lattice/stencil.h"
 
 #define LAT_MAXROW 1024 /* max nodes per X row (params allow N_x <= 1000) */
 
 struct lattice {
-    int sx, sy, sz;          /* nodes per axis */
+    int sx, sy, sz;          /* nodes per axis (periodic x, y: N_x, N_y; else N + 1) */
+    lat_stencil st;          /* the neighbour rule (stencil.h) */
+    int periodic;            /* lattice.boundary_xy = periodic */
     size_t n;                /* nodes */
+    size_t ndof;             /* unknowns: 3n positions, + the periods L_x, L_y (x[3n], x[3n+1]) if periodic */
     size_t n_springs;        /* valid slots */
     size_t n_broken;
     double k[LAT_NDIR];      /* stiffness per direction (k1 or k2) */
@@ -20,22 +24,34 @@ struct lattice {
     double *rest;            /* rest[d*sz + Z]: natural length of springs starting in layer Z */
     double *theta;           /* theta_L per layer (sz) */
     double theta_S, kappa;
-    double *x;               /* positions, interleaved xyz */
+    double *x;               /* positions, interleaved xyz, then the periods if periodic (ndof doubles) */
     uint8_t *broken;         /* per slot */
     uint8_t *alive;          /* per slot: 1 = valid and not broken (the masks of whole-plane kernel loops) */
     uint64_t broken_version; /* incremented by every break (for caches) */
     int exact_hessian;       /* 1: keep negative (1-a/l) of compressed springs in lattice_hess_vec */
 };
 
-/* Start-node ranges of direction d whose far end is inside the lattice. */
+/* Start-node ranges of the slots of direction d that exist (stencil.h). */
 static inline void lat_dir_range(const struct lattice *L, int d, int lo[3], int hi[3])
 {
-    const int *o = LAT_DIR[d];
-    int s[3] = {L->sx, L->sy, L->sz};
-    for (int c = 0; c < 3; c++) {
-        lo[c] = o[c] < 0 ? -o[c] : 0;
-        hi[c] = s[c] - 1 - (o[c] > 0 ? o[c] : 0);
+    lat_st_dir_range(&L->st, d, lo, hi);
+}
+
+/* Far node of slot sid (which must exist) and its image count w (NULL: not wanted). */
+static inline size_t lat_slot_far(const struct lattice *L, size_t sid, int w[2])
+{
+    const int d = (int)(sid / L->n);
+    const size_t i = sid % L->n;
+    if (!L->periodic) {
+        if (w)
+            w[0] = w[1] = 0;
+        return (size_t)((long)i + L->off[d]);
     }
+    int p[3] = {(int)(i % L->sx), (int)((i / L->sx) % L->sy), (int)(i / ((size_t)L->sx * L->sy))}, q[3], ww[2];
+    lat_st_far(&L->st, d, 1, p, q, ww);
+    if (w)
+        w[0] = ww[0], w[1] = ww[1];
+    return lat_st_node(&L->st, q[0], q[1], q[2]);
 }
 
 /* Kernel operations of the plane/direction driver. */

@@ -43,14 +43,12 @@ void K0SFX(lat_k0_residual)(const lattice *L, const K0T *r, const K0T *u, K0T *y
             const uint8_t *BB[18];
             K0T KD[18];
             for (int d = 0; d < LAT_NDIR; d++) {
-                const int *o = LAT_DIR[d];
                 const long off = L->off[d];
                 const uint8_t *br = L->broken + (size_t)d * L->n + base;
                 const K0T kd = (K0T)(sgn * (d < 3 ? L->k[d] : 0.5 * L->k[d]));
                 for (int pass = 0; pass < 2; pass++) {
                     int k = 2 * d + pass;
-                    int Yn = pass ? Y - o[1] : Y + o[1], Zn = pass ? Z - o[2] : Z + o[2];
-                    int ok = Yn >= 0 && Yn < sy && Zn >= 0 && Zn < sz;
+                    int ok = lat_st_row_inside(&L->st, d, pass ? -1 : 1, Y, Z);
                     UN[k] = ok ? (pass ? ur - 3 * off : ur + 3 * off) : ur;
                     BB[k] = ok ? (pass ? br - off : br) : br;
                     KD[k] = ok ? kd : (K0T)0;
@@ -66,8 +64,7 @@ void K0SFX(lat_k0_residual)(const lattice *L, const K0T *r, const K0T *u, K0T *y
                 for (int d = 0; d < LAT_NDIR; d++)
                     for (int pass = 0; pass < 2; pass++) {
                         int k = 2 * d + pass;
-                        const int *o = LAT_DIR[d];
-                        if (KD[k] == (K0T)0 || (pass == 0 && X + o[0] >= sx) || (pass == 1 && X - o[0] < 0))
+                        if (KD[k] == (K0T)0 || !lat_st_col_inside(&L->st, d, pass ? -1 : 1, X))
                             continue;
                         switch (d) {
                         case 0: K0SFX(k0_row_nn)(yr, ur, UN[k], BB[k], X, X + 1, KD[k], 0); break;

@@ -132,13 +132,12 @@ static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[
 {
     memset(B, 0, sizeof(double) * NB * BS);
     uint32_t mask = 1u << CENTRE;
-    const int s[3] = {L->sx, L->sy, L->sz};
     size_t i = (size_t)p[0] + (size_t)L->sx * (p[1] + (size_t)L->sy * p[2]);
     for (int d = 0; d < LAT_NDIR; d++)
         for (int sg = 1; sg >= -1; sg -= 2) {
             const int *o = LAT_DIR[d];
-            int q[3] = {p[0] + sg * o[0], p[1] + sg * o[1], p[2] + sg * o[2]};
-            if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
+            int q[3];
+            if (!lat_st_far(&L->st, d, sg, p, q, NULL))
                 continue;
             size_t j = (size_t)q[0] + (size_t)L->sx * (q[1] + (size_t)L->sy * q[2]);
             size_t slot = (size_t)d * L->n + (sg > 0 ? i : j);
@@ -199,12 +198,10 @@ static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i, int intac
     double row[NB * BS];
     double *D = row + CENTRE * BS;
     memset(D, 0, sizeof(double) * BS);
-    const int s[3] = {L->sx, L->sy, L->sz};
     for (int d = 0; d < LAT_NDIR; d++)
         for (int sg = 1; sg >= -1; sg -= 2) {
-            const int *o = LAT_DIR[d];
-            int q[3] = {p[0] + sg * o[0], p[1] + sg * o[1], p[2] + sg * o[2]};
-            if (q[0] < 0 || q[0] >= s[0] || q[1] < 0 || q[1] >= s[1] || q[2] < 0 || q[2] >= s[2])
+            int q[3];
+            if (!lat_st_far(&L->st, d, sg, p, q, NULL))
                 continue;
             size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
             if (!intact && L->broken[slot])
@@ -504,6 +501,10 @@ static void solve_coarsest(mg_hier *h, const float *r_in, float *z_out)
 int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
 {
     *out = NULL;
+    /* the hierarchy (trilinear transfer, position classes, the six rigid modes of
+     * the coarsest grid) is built for free sides; periodic lattices use the CG */
+    if (L->periodic)
+        return df_error_set(e, DF_EINPUT, "multigrid: periodic lattices are not supported (relax uses CG there)");
     mg_hier *h = calloc(1, sizeof *h);
     if (!h)
         return df_error_set(e, DF_EMEM, "multigrid: out of memory");
@@ -689,8 +690,9 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
                 for (int X = 0; X < sx; X++) {
                     size_t i = lattice_node(L, X, Y, Z);
                     float *g = h->G + (GW * (size_t)d) * n + i; /* by component: g[c n] */
-                    int qx = X + o[0], qy = Y + o[1], qz = Z + o[2];
-                    if (qx < 0 || qx >= sx || qy < 0 || qy >= sy || qz < 0 || qz >= sz) {
+                    const int p[3] = {X, Y, Z};
+                    int q[3];
+                    if (!lat_st_far(&L->st, d, 1, p, q, NULL)) {
                         g[0] = g[n] = g[2 * n] = g[3 * n] = 0.0f;
                         continue;
                     }
