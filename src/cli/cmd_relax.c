@@ -1,7 +1,8 @@
 /* cmd_relax.c — `dryfrac relax [-c FILE] [-s KEY=VALUE]... --theta FILE -o DIR [--force]`:
  * equilibrium of the spring network (Sec. II.A, II.C: eqnEne minimised, eq. 3
  * forces, natural lengths eqna0-eqna2) from the undeformed lattice for theta_L
- * given per layer. Writes DIR/relax.tsv, DIR/lattice.vtu, DIR/params.ini. */
+ * given per layer; with lattice.boundary_xy = periodic the periods are relaxed too
+ * (docs/periodic.md). Writes DIR/relax.tsv, DIR/lattice.vtu, DIR/params.ini. */
 #include <errno.h>
 #include <math.h>
 #include <omp.h>
@@ -112,10 +113,14 @@ int cmd_relax(int argc, char **argv)
         rc = e.code;
         goto out;
     }
+    /* the relaxed periods (lattice units; nan: free sides, no period) */
+    double per[2] = {NAN, NAN};
+    if (lattice_periodic(L))
+        lattice_periods(L, per);
     fprintf(f, "energy\tmax_residual\titerations\tgradient_evals\tseconds\tsprings_over_Fc_tension\tmax_tension\t"
-               "max_compression\n");
-    fprintf(f, "%.15g\t%.6g\t%ld\t%ld\t%.6f\t%zu\t%.9g\t%.9g\n", st.energy, st.max_residual, st.iterations,
-            st.gradient_evals, st.seconds, over, max_t, max_c);
+               "max_compression\tperiod_x\tperiod_y\n");
+    fprintf(f, "%.15g\t%.6g\t%ld\t%ld\t%.6f\t%zu\t%.9g\t%.9g\t%.17g\t%.17g\n", st.energy, st.max_residual,
+            st.iterations, st.gradient_evals, st.seconds, over, max_t, max_c, per[0], per[1]);
     if ((rc = outdir_close(f, "relax.tsv", &e)))
         goto out;
     char path[4096];

@@ -115,8 +115,15 @@ int vtk_write_lattice(const char *path, const lattice *L, const double *theta_no
         pos += sizeof(uint64_t) + (arr[a].per_cell ? nc : n) * (size_t)arr[a].comp * (size_t)arr[a].size;
     }
     fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"%s\" "
-               "header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n",
-            *(const uint8_t *)&one ? "LittleEndian" : "BigEndian", n, nc);
+               "header_type=\"UInt64\">\n  <UnstructuredGrid>\n",
+            *(const uint8_t *)&one ? "LittleEndian" : "BigEndian");
+    if (lattice_periodic(L)) {
+        double per[2];
+        lattice_periods(L, per);
+        fprintf(f, "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"period\" NumberOfTuples=\"2\" "
+                   "format=\"ascii\">%.17g %.17g</DataArray>\n    </FieldData>\n", per[0], per[1]);
+    }
+    fprintf(f, "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n", n, nc);
     for (int a = 0; a < A_N; a++) {
         if (arr[a].open)
             fputs(arr[a].open, f);
@@ -148,10 +155,10 @@ int vtk_write_lattice(const char *path, const lattice *L, const double *theta_no
         vtk_put_f64(o, x[i]);
     vtk_put_size(o, 2 * nc * (size_t)arr[A_CONN].size);
     for (size_t c = 0; c < nc; c++) {
-        int X, Y, Z, d;
-        lattice_spring_ends(L, keep[c], &X, &Y, &Z, &d);
         vtk_put_index(o, wide, keep[c] % n);
-        vtk_put_index(o, wide, lattice_node(L, X + LAT_DIR[d][0], Y + LAT_DIR[d][1], Z + LAT_DIR[d][2]));
+        /* the far end's node (stencil.h): on periodic lattices a spring across the seam
+         * joins the wrapped node, and the periods are stated in the FieldData */
+        vtk_put_index(o, wide, lattice_spring_far(L, keep[c], NULL));
     }
     vtk_put_size(o, nc * (size_t)arr[A_OFF].size);
     for (size_t c = 1; c <= nc; c++)

@@ -41,6 +41,10 @@ static int spring_layer(const lattice *lat, size_t sid)
 int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e)
 {
     *out = NULL;
+    /* windows, caches, checkpoints and outputs of the coupled run assume free sides */
+    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC)
+        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic is not supported by the coupled run yet "
+                                          "(dryfrac relax only; docs/periodic.md)");
     if (strlen(dir) >= SIM_DIR_MAX)
         return df_error_set(e, DF_EINPUT, "run: output path too long");
     struct sim *s = calloc(1, sizeof *s);

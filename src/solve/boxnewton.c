@@ -139,6 +139,8 @@ static int box_work(relax_solver *s, size_t len, df_error *e)
 int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
 {
     const struct lattice *L = s->L;
+    if (L->periodic) /* the box-local layout does not wrap: the CG */
+        return relax_cg_region(s, R, opt, st, e);
     double *x = L->x, *g = s->g;
     long nge = 0, it = 0, inner = 0;
     double E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);

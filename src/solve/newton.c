@@ -39,17 +39,60 @@ int newton_prepare(relax_solver *s, df_error *e)
             return df_error_set(e, DF_EMEM, "relax: out of memory (Newton vectors)");
     if (!s->hblk && !(s->hblk = bigmem_alloc(lattice_hess_block_floats(s->L) * sizeof(float))))
         return df_error_set(e, DF_EMEM, "relax: out of memory (frozen Hessian)");
-    if (!s->mg)
+    if (!s->mg && !s->L->periodic) /* periodic lattices: no multigrid, the CG (relax_newton_region) */
         return mg_create(s->L, &s->mg, e);
     return DF_OK;
+}
+
+/* The zero-energy modes of the lattice, the ones a Newton step is cleaned of
+ * (remove_rigid): free sides: the three translations and the three infinitesimal
+ * rotations about the centroid; periodic in x and y: the three translations only
+ * (a rotation turns the periods' directions, which the energy sees), the periods
+ * untouched. Mode k at positions x into m (n_dof values, not normalised). */
+int relax_n_rigid_modes(const struct lattice *L) { return L->periodic ? 3 : 6; }
+
+void relax_rigid_mode(const struct lattice *L, const double *x, int k, double *m)
+{
+    memset(m, 0, sizeof(double) * L->ndof);
+    double c[3] = {0, 0, 0};
+    for (size_t i = 0; i < L->n; i++)
+        for (int q = 0; q < 3; q++)
+            c[q] += x[3 * i + q] / (double)L->n;
+    for (size_t i = 0; i < L->n; i++) {
+        double *mi = m + 3 * i, p[3] = {x[3 * i] - c[0], x[3 * i + 1] - c[1], x[3 * i + 2] - c[2]};
+        if (k < 3)
+            mi[k] = 1.0;
+        else { /* e_a x p, a = k - 3 */
+            int a = k - 3, b = (a + 1) % 3, cc = (a + 2) % 3;
+            mi[cc] = p[b];
+            mi[b] = -p[cc];
+        }
+    }
+}
+
+/* Periodic lattices: the mean translation only (the zero modes there). */
+static void remove_translation(const struct lattice *L, double *dx)
+{
+    double t[3] = {0, 0, 0};
+    for (size_t k = 0; k < L->n; k++)
+        for (int q = 0; q < 3; q++)
+            t[q] += dx[3 * k + q];
+    for (size_t k = 0; k < L->n; k++)
+        for (int q = 0; q < 3; q++)
+            dx[3 * k + q] -= t[q] / (double)L->n;
 }
 
 /* Remove the rigid-body part (translation + infinitesimal rotation about the
  * centroid, least squares) of a Newton step dx at positions x: the energy does
  * not see it, and without this the block could drift or tilt from one solve to
- * the next. Per-plane partial sums added in order: thread-count independent. */
+ * the next. Per-plane partial sums added in order: thread-count independent.
+ * Periodic lattices: the translation only (relax_rigid_mode). */
 static void remove_rigid(const struct lattice *L, const double *x, double *dx)
 {
+    if (L->periodic) {
+        remove_translation(L, dx);
+        return;
+    }
     double part[LAT_MAXROW][16];
     const int sz = L->sz;
     const size_t plane = (size_t)L->sx * L->sy;
@@ -182,7 +225,8 @@ static void soa_xpby(const struct lattice *L, const float *z, float beta, float 
 int relax_newton_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
 {
     struct lattice *L = s->L;
-    if (!region_is_full(R, L))
+    /* windows, and periodic lattices (no multigrid for them yet: mg_create): the CG */
+    if (!region_is_full(R, L) || L->periodic)
         return relax_cg_region(s, R, opt, st, e);
     int rc = newton_prepare(s, e);
     if (rc)
@@ -337,6 +381,8 @@ void newton_free(relax_solver *s)
 
 int relax_refresh_preconditioner(relax_solver *s, df_error *e)
 {
+    if (s->L->periodic)
+        return DF_OK; /* no multigrid on periodic lattices */
     int rc = newton_prepare(s, e);
     return rc ? rc : mg_rebuild_current(s->mg, s->L, e);
 }

@@ -18,6 +18,11 @@ void region_init(region *R, const struct lattice *L, const int lo[3], const int 
     R->nodes = (size_t)(R->hi[0] - R->lo[0] + 1) * (R->hi[1] - R->lo[1] + 1) * (R->hi[2] - R->lo[2] + 1);
     if (R->hi[0] < R->lo[0])
         R->nodes = 0;
+    R->n3 = 3 * L->n;
+    R->tail = L->periodic && region_is_full(R, L) ? 2 : 0;
+    /* the periods' gradient as a force per node of the seam plane (lattice_period_residual) */
+    R->tail_w[0] = 1.0 / ((double)L->sy * L->sz);
+    R->tail_w[1] = 1.0 / ((double)L->sx * L->sz);
 }
 
 static inline size_t seg_start(const region *R, int Y, int Z)
@@ -51,6 +56,8 @@ double region_dot(const region *R, const double *a, const double *b)
     double s = 0.0;
     for (int Z = R->lo[2]; Z <= R->hi[2]; Z++)
         s += ep[Z];
+    for (int k = 0; k < R->tail; k++)
+        s += a[R->n3 + k] * b[R->n3 + k];
     return s;
 }
 
@@ -66,6 +73,8 @@ void region_axpby(const region *R, double a, const double *x, double b, double *
             for (size_t t = 0; t < m; t++)
                 py[t] = a * px[t] + b * py[t];
         }
+    for (int k = 0; k < R->tail; k++)
+        y[R->n3 + k] = a * x[R->n3 + k] + b * y[R->n3 + k];
 }
 
 void region_xpty(const region *R, const double *x, double t_, const double *d, double *z)
@@ -78,6 +87,8 @@ void region_xpty(const region *R, const double *x, double t_, const double *d, d
             for (size_t t = 0; t < m; t++)
                 z[o + t] = x[o + t] + t_ * d[o + t];
         }
+    for (int k = 0; k < R->tail; k++)
+        z[R->n3 + k] = x[R->n3 + k] + t_ * d[R->n3 + k];
 }
 
 void region_copy(const region *R, const double *x, double *y)
@@ -89,6 +100,8 @@ void region_copy(const region *R, const double *x, double *y)
             const size_t o = seg_start(R, Y, Z);
             memcpy(y + o, x + o, sizeof(double) * m);
         }
+    for (int k = 0; k < R->tail; k++)
+        y[R->n3 + k] = x[R->n3 + k];
 }
 
 double region_max_norm(const region *R, const double *g)
@@ -112,5 +125,10 @@ double region_max_norm(const region *R, const double *g)
     for (int Z = R->lo[2]; Z <= R->hi[2]; Z++)
         if (isnan(ep[Z]) || ep[Z] > mx)
             mx = ep[Z];
+    for (int k = 0; k < R->tail; k++) {
+        double f = R->tail_w[k] * g[R->n3 + k];
+        if (isnan(f) || f * f > mx)
+            mx = f * f;
+    }
     return sqrt(mx);
 }

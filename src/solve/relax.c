@@ -30,9 +30,14 @@ int relax_create(lattice *lat, relax_solver **out, df_error *e)
     s->L = lat;
     size_t n3 = 3 * lattice_n_nodes(lat);
     s->n3 = n3;
+    s->ndof = lattice_n_dof(lat);
+    /* periodic: reduced period unknowns p = L / psc with the curvature of a node's
+     * (the uniform strain of n_x n_y n_z cells costs ~ C (dL/n_x)^2 n_y n_z) */
+    s->psc[0] = sqrt((double)lat->sx / ((double)lat->sy * lat->sz));
+    s->psc[1] = sqrt((double)lat->sy / ((double)lat->sx * lat->sz));
     double **v[] = {&s->g, &s->gt, &s->d, &s->x0};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
-        *v[i] = bigmem_alloc(n3 * sizeof(double));
+        *v[i] = bigmem_alloc(s->ndof * sizeof(double));
         if (!*v[i]) {
             relax_free(s);
             return df_error_set(e, DF_EMEM, "relax: out of memory for %zu nodes", n3 / 3);
@@ -81,14 +86,70 @@ int relax_stop_energy(double E_new, double E_old, double tol)
     return 2.0 * fabs(E_new - E_old) <= tol * (fabs(E_new) + fabs(E_old) + 1e-10);
 }
 
-/* Polak-Ribiere(+) CG on the free nodes of region R (others fixed). */
-int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
+/* ---- periodic lattices: the CG runs in reduced coordinates (q, p), positions
+ * x_i = q_i + c_i, c_i = (X_i / n_x) psc_x p_x e_x + (Y_i / n_y) psc_y p_y e_y, periods
+ * L = psc p: a step in p strains the whole lattice uniformly, as the periods' own
+ * mode does, instead of stretching the seam springs only (without it, CG needs
+ * ~n_x times more iterations to carry a period change through the lattice). The
+ * gradient in (q, p): dE/dq = dE/dx, dE/dp = psc (dE/dL + sum_i (X_i/n_x) dE/dx_i). */
+
+/* g's tail (dE/dL at fixed x) -> dE/dp; or back (inverse = 1) */
+static void per_pull(const relax_solver *s, double *g, int inverse)
+{
+    const struct lattice *L = s->L;
+    double a[2] = {0.0, 0.0};
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int Y = 0; Y < L->sy; Y++)
+            for (int X = 0; X < L->sx; X++) {
+                const double *gi = g + 3 * lattice_node(L, X, Y, Z);
+                a[0] += (double)X / L->sx * gi[0];
+                a[1] += (double)Y / L->sy * gi[1];
+            }
+    for (int k = 0; k < 2; k++)
+        g[s->n3 + k] = inverse ? g[s->n3 + k] / s->psc[k] - a[k] : s->psc[k] * (g[s->n3 + k] + a[k]);
+}
+
+/* the CG's gradient: dE/dx on the region, dE/dp for the periods */
+static double cg_grad(const relax_solver *s, const region *R, const double *x, double *g)
+{
+    double E = lat_kernel(s->L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+    if (R->tail)
+        per_pull(s, g, 0);
+    return E;
+}
+
+/* z = x + t T d: d in (q, p), the step in (x, L) */
+static void cg_move(const relax_solver *s, const region *R, const double *x, double t, const double *d, double *z)
+{
+    region_xpty(R, x, t, d, z);
+    if (!R->tail)
+        return;
+    const struct lattice *L = s->L;
+    const double ux = t * s->psc[0] * d[s->n3], uy = t * s->psc[1] * d[s->n3 + 1];
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int Y = 0; Y < L->sy; Y++)
+            for (int X = 0; X < L->sx; X++) {
+                double *zi = z + 3 * lattice_node(L, X, Y, Z);
+                zi[0] += (double)X / L->sx * ux;
+                zi[1] += (double)Y / L->sy * uy;
+            }
+    z[s->n3] = x[s->n3] + ux;
+    z[s->n3 + 1] = x[s->n3 + 1] + uy;
+}
+
+/* Polak-Ribiere(+) CG on the free nodes of region R (others fixed; on a periodic
+ * lattice the whole-lattice region includes the periods, in reduced coordinates). */
+int relax_cg_region(relax_solver *s, const region *R_in, const relax_options *opt, relax_stats *st, df_error *e)
 {
     const lattice *L = s->L;
+    region Rq = *R_in, *R = &Rq;
+    /* dE/dp as a force per seam node: |dE/dL| / (n_y n_z) near equilibrium (lattice_period_residual) */
+    for (int k = 0; k < R->tail; k++)
+        Rq.tail_w[k] = R_in->tail_w[k] / s->psc[k];
     double *x = s->L->x, *g = s->g, *gt = s->gt, *d = s->d, *x0 = s->x0;
     long nge = 0, it = 0;
     int rc = DF_OK;
-    double E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+    double E = cg_grad(s, R, x, g);
     nge++;
     double res = region_max_norm(R, g);
     if (!isfinite(E) || !isfinite(res)) {
@@ -121,8 +182,8 @@ int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, 
         const double tolE = 1e-12 * fabs(E);
         int ok = 0;
         for (int ls = 0; ls < 40; ls++) {
-            region_xpty(R, x0, tt, d, x);
-            Et = lat_kernel(L, LAT_OP_GRAD, x, NULL, gt, R->lo, R->hi);
+            cg_move(s, R, x0, tt, d, x);
+            Et = cg_grad(s, R, x, gt);
             nge++;
             pt = region_dot(R, gt, d);
             if (!isfinite(Et) || !isfinite(pt)) {
@@ -168,7 +229,7 @@ int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, 
             region_copy(R, x0, x);
             if (restarted) {
                 /* cannot decrease the energy any more: round-off floor */
-                lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+                cg_grad(s, R, x, g);
                 nge++;
                 if (opt->stop == STOP_FORCE)
                     rc = df_error_set(e, DF_ENUM, "relax: line search stalled at max residual %.3g (tol %.3g)", res,
@@ -176,7 +237,7 @@ int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, 
                 break;
             }
             /* recompute g at x0 (gt is spoilt), restart along steepest descent */
-            E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+            E = cg_grad(s, R, x, g);
             nge++;
             gg = region_dot(R, g, g);
             region_axpby(R, -1.0, g, 0.0, d);
@@ -207,6 +268,8 @@ done:
     /* keep s->g the gradient at the final point (pointer swap may have moved it) */
     if (g != s->g)
         region_copy(R, g, s->g);
+    if (R->tail)
+        per_pull(s, s->g, 1); /* back to dE/dL at fixed positions */
     st->energy = E;
     st->max_residual = res;
     st->iterations = it;

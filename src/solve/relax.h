@@ -58,7 +58,7 @@ void relax_options_from_params(const df_params *p, relax_options *opt);
  * solver's scratch (no allocation; cost ~ box volume). */
 double relax_max_residual_box(relax_solver *s, const int lo[3], const int hi[3]);
 
-/* dE/dr (3*n_nodes) at the positions the last relax_solve ended at; after
+/* dE/dr (lattice_n_dof: periodic, then dE/dL_x, dE/dL_y) at the positions the last relax_solve ended at; after
  * relax_solve_box only the box entries are meaningful. */
 const double *relax_gradient(const relax_solver *s);
 
@@ -67,6 +67,11 @@ const double *relax_gradient(const relax_solver *s);
  * followed incrementally. For cracked lattices, whose springs have turned away
  * from their reference directions (mg.h). */
 int relax_refresh_preconditioner(relax_solver *s, df_error *e);
+/* The zero-energy modes removed from Newton steps: 6 (translations, rotations
+ * about the centroid) on free lattices, 3 (translations) on periodic ones; mode k
+ * at positions x into m (lattice_n_dof values). */
+int relax_n_rigid_modes(const lattice *lat);
+void relax_rigid_mode(const lattice *lat, const double *x, int k, double *m);
 /* FAST method diagnostics: inner (preconditioned CG) iterations of the last solve. */
 long relax_last_inner_iterations(const relax_solver *s);
 /* FAST method: wall seconds of the last global solve in [0] preconditioner update,

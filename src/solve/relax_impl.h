@@ -10,8 +10,10 @@ struct mg_hier;
 
 struct relax_solver {
     struct lattice *L;
-    size_t n3;
-    double *g, *gt, *d, *x0;         /* CG work vectors (3n) */
+    size_t n3;                       /* 3n: the positions */
+    size_t ndof;                     /* the unknowns: 3n, + 2 periods on periodic lattices (lattice_n_dof) */
+    double psc[2];                   /* periodic CG: scale of the reduced period unknowns (relax.c) */
+    double *g, *gt, *d, *x0;         /* CG work vectors (ndof) */
     float *bblk;                     /* window Hessian blocks (lattice_hess_blocks_box) */
     float *bw;                       /* window inner CG vectors (boxnewton.c; grown to the largest window) */
     size_t bw_cap;                   /* floats in bw */
