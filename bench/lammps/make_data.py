@@ -7,7 +7,11 @@ nnn in-plane (Z), nnn inclined (Z..Z+1). LAMMPS harmonic E = K (r - r0)^2, so
 K = k/2 gives dryfrac's 1/2 k (|r| - a)^2 (eqnEne).
 
 usage: make_data.py N data.lmp                    -> network (undeformed positions)
-       make_data.py N coeffs.in --centre C        -> bond_coeff lines for theta centre C
+       make_data.py N coeffs.in --centre C        -> bond_coeff lines for theta centre C (N = N_z)
+       make_data.py N data.lmp --periodic NX NY   -> laterally periodic network (lattice.boundary_xy =
+                                                     periodic): NX x NY nodes per layer, N+1 layers,
+                                                     periods NX, NY; for `boundary p p f`
+       make_data.py N theta.tsv --theta C         -> dryfrac's --theta table for centre C
 """
 import math
 import sys
@@ -75,9 +79,48 @@ def data(N, out):
             f.write("%d %d %d %d\n" % (i + 1, t, a, b))
 
 
+def data_periodic(N, nx, ny, out):
+    """Springs wrap in x and y (node nx is node 0), z is free: the bonds of every slot
+    of dryfrac's periodic stencil (src/lattice/stencil.h); LAMMPS takes the minimum
+    image, which is the stencil's image for nx, ny >= 3."""
+    s = N + 1
+    node = lambda X, Y, Z: 1 + X + nx * (Y + ny * Z)
+    bonds = []
+    for d, (dx, dy, dz) in enumerate(DIRS):
+        for Z in range(s):
+            for Y in range(ny):
+                for X in range(nx):
+                    Z2 = Z + dz
+                    if 0 <= Z2 < s:
+                        bonds.append((btype(N, d, Z, dz), node(X, Y, Z), node((X + dx) % nx, (Y + dy) % ny, Z2)))
+    with open(out, "w") as f:
+        f.write("dryfrac periodic spring network %dx%dx%d\n\n%d atoms\n%d bonds\n1 atom types\n%d bond types\n\n" %
+                (nx, ny, N, nx * ny * s, len(bonds), ntypes(N)))
+        f.write("-0.5 %.17g xlo xhi\n-0.5 %.17g ylo yhi\n-2 %d zlo zhi\n\nMasses\n\n1 1.0\n\nAtoms # bond\n\n" %
+                (nx - 0.5, ny - 0.5, N + 2))
+        for Z in range(s):
+            for Y in range(ny):
+                for X in range(nx):
+                    f.write("%d 1 1 %d %d %d\n" % (node(X, Y, Z), X, Y, Z))
+        f.write("\nBonds\n\n")
+        for i, (t, a, b) in enumerate(bonds):
+            f.write("%d %d %d %d\n" % (i + 1, t, a, b))
+
+
+def theta_table(N, c, out):
+    with open(out, "w") as f:
+        f.write("Z\ttheta_L\n")
+        for Z in range(N + 1):
+            f.write("%d\t%.17g\n" % (Z, theta(Z, c)))
+
+
 if __name__ == "__main__":
     N = int(sys.argv[1])
-    if len(sys.argv) > 3 and sys.argv[3] == "--centre":
+    if len(sys.argv) > 3 and sys.argv[3] == "--periodic":
+        data_periodic(N, int(sys.argv[4]), int(sys.argv[5]), sys.argv[2])
+    elif len(sys.argv) > 3 and sys.argv[3] == "--theta":
+        theta_table(N, float(sys.argv[4]), sys.argv[2])
+    elif len(sys.argv) > 3 and sys.argv[3] == "--centre":
         coeffs(N, float(sys.argv[4]), sys.argv[2])
     else:
         data(N, sys.argv[2])
