@@ -17,7 +17,7 @@ theta() { # $1 = file, $2 = awk expression of Z
 }
 theta "$T/sig.tsv" '0.05+0.45/(1+exp(-(z-2)/1.5))'
 "$D" relax $S --theta "$T/sig.tsv" -o "$T/out" > "$T/log" 2>&1 && ok "relax runs" || { bad "relax failed"; cat "$T/log"; }
-head -1 "$T/out/relax.tsv" | grep -qx "$(printf 'energy\tmax_residual\titerations\tgradient_evals\tseconds\tsprings_over_Fc_tension\tmax_tension\tmax_compression')" \
+head -1 "$T/out/relax.tsv" | grep -qx "$(printf 'energy\tmax_residual\titerations\tgradient_evals\tseconds\tsprings_over_Fc_tension\tmax_tension\tmax_compression\tperiod_x\tperiod_y')" \
     && ok "relax.tsv header" || bad "relax.tsv header"
 [ "$(wc -l < "$T/out/relax.tsv")" -eq 2 ] && ok "one data row" || bad "rows"
 awk -F'\t' 'NR==2 && $1 > 0 && $2 <= 1e-6 && $3 > 0 && $7 > 0 && $8 > 0 {f=1} END{exit !f}' "$T/out/relax.tsv" \
