@@ -172,7 +172,7 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
     }
     if (f->opt.verify) {
-        f->save_pos = malloc(3 * f->nn * sizeof(double));
+        f->save_pos = malloc(lattice_n_dof(lat) * sizeof(double));
         f->save_force = malloc(f->nslots * sizeof(double));
         if (!f->save_pos || !f->save_force) {
             frac_free(f);
@@ -553,6 +553,12 @@ void frac_break_now(frac_state *f, size_t sid)
                  Z < Z + LAT_DIR[d][2] ? Z : Z + LAT_DIR[d][2]};
     int hi[3] = {X > X + LAT_DIR[d][0] ? X : X + LAT_DIR[d][0], Y > Y + LAT_DIR[d][1] ? Y : Y + LAT_DIR[d][1],
                  Z > Z + LAT_DIR[d][2] ? Z : Z + LAT_DIR[d][2]};
+    int w[2];
+    lattice_spring_far(f->lat, sid, w);
+    if (w[0] | w[1]) { /* across a periodic seam: the box would not wrap, take every node */
+        lo[0] = lo[1] = lo[2] = 0;
+        hi[0] = f->sx - 1, hi[1] = f->sy - 1, hi[2] = f->sz - 1;
+    }
     update_box(f, lo, hi);
 }
 
@@ -581,7 +587,7 @@ static double box_volume(const int lo[3], const int hi[3])
  * globally to tol; verify_restore puts it back, with the checks recorded in keep. */
 static int verify_solve(frac_state *f, double tol, frac_stats *keep, double *R_bg, df_error *e)
 {
-    memcpy(f->save_pos, lattice_positions(f->lat), 3 * f->nn * sizeof(double));
+    memcpy(f->save_pos, lattice_positions(f->lat), lattice_n_dof(f->lat) * sizeof(double));
     memcpy(f->save_force, f->force, f->nslots * sizeof(double));
     *keep = f->st;
     *R_bg = f->R_bg;
@@ -590,7 +596,7 @@ static int verify_solve(frac_state *f, double tol, frac_stats *keep, double *R_b
 
 static void verify_restore(frac_state *f, frac_stats *keep, double R_bg)
 {
-    memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));
+    memcpy(lattice_positions(f->lat), f->save_pos, lattice_n_dof(f->lat) * sizeof(double));
     frac_refresh(f);
     f->R_bg = R_bg;
     keep->wall_scan = f->st.wall_scan;

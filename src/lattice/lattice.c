@@ -40,6 +40,12 @@ double lattice_machine_bytes(void)
     return pages > 0 && page > 0 ? (double)pages * (double)page : 0.0;
 }
 
+size_t lattice_params_nodes(const df_params *p)
+{
+    const int per = p->lattice.boundary_xy == BOUNDARY_PERIODIC;
+    return (size_t)(p->lattice.N_x + !per) * (size_t)(p->lattice.N_y + !per) * (size_t)(p->lattice.N_z + 1);
+}
+
 int lattice_create(const df_params *p, lattice **out, df_error *e)
 {
     *out = NULL;

@@ -36,6 +36,8 @@ double lattice_run_bytes(const df_params *p);
 double lattice_machine_bytes(void);
 
 int lattice_create(const df_params *p, lattice **out, df_error *e);
+/* Nodes of the lattice p describes: (N_x+1)(N_y+1)(N_z+1), periodic N_x N_y (N_z+1). */
+size_t lattice_params_nodes(const df_params *p);
 void lattice_free(lattice *lat);
 
 /* Node counts per axis (N+1; periodic x, y: N) and total. */

@@ -493,7 +493,7 @@ static int read_checked(const char *path, const df_params *expect, ckpt_data *d,
     size_t want_theta = 0, want_nodes = 0;
     if (expect) {
         want_theta = (size_t)expect->lattice.N_z + 1;
-        want_nodes = (size_t)(expect->lattice.N_x + 1) * (size_t)(expect->lattice.N_y + 1) * want_theta;
+        want_nodes = lattice_params_nodes(expect);
     }
     hid_t f = h5_open_ro(path, e);
     if (f < 0)
@@ -672,9 +672,13 @@ int ckpt_write(const struct sim *s, df_error *e)
 #undef ADD_FRAC_COUNTER
     }
     /* the step predictor's state (sim.h): the previous equilibrium only when it is used */
+    /* (periodic lattices: the periods after the positions, lattice_n_dof values) */
     if ((rc = ckpt_add_counter(&d, "predict_ok", s->predict_ok, e)) ||
-        (s->predict_ok &&
-         (rc = ckpt_add_array(&d, "positions_prev", s->x_prev, 3 * lattice_n_nodes(s->lat), e))))
+        (s->predict_ok && (rc = ckpt_add_array(&d, "positions_prev", s->x_prev, lattice_n_dof(s->lat), e))))
+        goto out;
+    /* periodic lattices: the periods L_x, L_y (docs/periodic.md) */
+    if (lattice_periodic(s->lat) &&
+        (rc = ckpt_add_array(&d, "periods", lattice_positions_const(s->lat) + 3 * lattice_n_nodes(s->lat), 2, e)))
         goto out;
     rc = ckpt_file_write(s->dir, &d, e);
 out:
@@ -833,7 +837,7 @@ int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, int relax_overr
         goto fail;
     }
     p->run.threads = p_ini.run.threads;
-    size_t nn = (size_t)(p->lattice.N_x + 1) * (size_t)(p->lattice.N_y + 1) * (size_t)(p->lattice.N_z + 1);
+    size_t nn = lattice_params_nodes(p);
     if (d->n_theta != (size_t)p->lattice.N_z + 1 || d->n_nodes != nn || d->n_slots != 9 * nn) {
         rc = df_error_set(e, DF_EINPUT, "resume: checkpoint arrays do not fit the %dx%dx%d lattice of its parameters",
                           p->lattice.N_x, p->lattice.N_y, p->lattice.N_z);
@@ -945,6 +949,15 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
         s->layer_broken_last[i] = (long)a2->v[i];
     }
     memcpy(lattice_positions(s->lat), d.positions, 3 * d.n_nodes * sizeof(double));
+    if (lattice_periodic(s->lat)) {
+        const ckpt_array *pa = ckpt_get_array(&d, "periods");
+        if (!pa || pa->n != 2 || !(pa->v[0] > 0 && pa->v[0] < INFINITY) || !(pa->v[1] > 0 && pa->v[1] < INFINITY)) {
+            rc = df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': a periodic run needs arrays/periods (2 finite "
+                                            "values > 0)", dir);
+            goto out;
+        }
+        memcpy(lattice_positions(s->lat) + 3 * d.n_nodes, pa->v, 2 * sizeof(double));
+    }
     if ((rc = lattice_set_broken_flags(s->lat, d.broken, d.n_slots))) {
         rc = df_error_set(e, DF_EINPUT, "resume: the checkpoint's broken flags do not fit the lattice");
         goto out;
@@ -962,7 +975,7 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     {
         const ckpt_array *xp = ckpt_get_array(&d, "positions_prev");
         int64_t ok = 0;
-        if (!ckpt_get_counter(&d, "predict_ok", &ok, NULL) && ok && xp && xp->n == 3 * d.n_nodes) {
+        if (!ckpt_get_counter(&d, "predict_ok", &ok, NULL) && ok && xp && xp->n == lattice_n_dof(s->lat)) {
             memcpy(s->x_prev, xp->v, xp->n * sizeof(double));
             s->predict_ok = 1;
         }

@@ -41,10 +41,11 @@ static int spring_layer(const lattice *lat, size_t sid)
 int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e)
 {
     *out = NULL;
-    /* windows, caches, checkpoints and outputs of the coupled run assume free sides */
-    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC)
-        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic is not supported by the coupled run yet "
-                                          "(dryfrac relax only; docs/periodic.md)");
+    /* periodic lattices: the global-solve path only (the windows and tiles of fast and
+     * certified do not wrap across the seam yet: docs/periodic.md) */
+    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC && p->elastic.relax != RELAX_EXACT)
+        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic needs elastic.relax = exact (the windows "
+                                          "of fast and certified do not wrap yet; docs/periodic.md)");
     if (strlen(dir) >= SIM_DIR_MAX)
         return df_error_set(e, DF_EINPUT, "run: output path too long");
     struct sim *s = calloc(1, sizeof *s);
@@ -86,7 +87,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
         sim_free(s);
         return rc;
     }
-    if (!(s->x_prev = malloc(3 * lattice_n_nodes(s->lat) * sizeof *s->x_prev))) {
+    if (!(s->x_prev = malloc(lattice_n_dof(s->lat) * sizeof *s->x_prev))) { /* the periods too */
         sim_free(s);
         return df_error_set(e, DF_EMEM, "run: out of memory");
     }
@@ -312,7 +313,7 @@ fail:
  * need no Newton iteration: 13.3 s -> 3.5 s of step solves for 0-20 h), x_prev <- x_k. */
 static void predict_positions(struct sim *s)
 {
-    const size_t n3 = 3 * lattice_n_nodes(s->lat);
+    const size_t n3 = lattice_n_dof(s->lat); /* positions, and the periods if periodic */
     double *x = lattice_positions(s->lat), *xp = s->x_prev;
     const int ok = s->predict_ok;
 #pragma omp parallel for schedule(static)
