@@ -4,7 +4,8 @@
 # against LAMMPS (boundary p p f, fix box/relax x 0.0 y 0.0; bench/lammps/periodic.sh,
 # values stored here, LAMMPS run live too when lmp is installed) to 1e-8 relative;
 # the same result on 1 and 2 threads; lattice.vtu read back (meshio) with the
-# wrapped connectivity and the periods; the coupled run and N_x < 3 refused
+# wrapped connectivity and the periods; the coupled run with a window rule (the
+# default fast) and N_x < 3 refused
 # (exit 2, one line, nothing written).
 set -u
 D=${DRYFRAC:-build/dryfrac}
@@ -80,7 +81,7 @@ fi
 "$D" run -s lattice.N_x=6 -s lattice.N_y=6 -s lattice.N_z=6 -s lattice.boundary_xy=periodic -o "$T/run" > "$T/out" 2> "$T/err"
 rc=$?
 [ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q "periodic" "$T/err" && [ ! -e "$T/run" ] \
-    && ok "run refuses periodic: $(cat "$T/err")" || { bad "run periodic: rc $rc"; cat "$T/err"; }
+    && ok "run (relax = fast) refuses periodic: $(cat "$T/err")" || { bad "run periodic: rc $rc"; cat "$T/err"; }
 "$D" relax -s lattice.N_x=2 -s lattice.N_y=6 -s lattice.N_z=6 -s lattice.boundary_xy=periodic --theta "$T/th.tsv" \
     -o "$T/n2" > "$T/out" 2> "$T/err"
 rc=$?

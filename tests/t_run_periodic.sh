@@ -1,0 +1,75 @@
+#!/bin/sh
+# t_run_periodic.sh — the coupled run on a laterally periodic lattice
+# (lattice.boundary_xy = periodic, elastic.relax = exact; docs/periodic.md): springs
+# across the seam break, no intact spring is over F_c at the snapshots, the cracks
+# stay inside the periodic index ranges; SIGTERM + resume gives every output bit for
+# bit (the periods are in the checkpoint); 1 and 2 threads agree; the VTK snapshot
+# reads back; polygons (cells wrap: none touches a side) and figures run on it; the
+# window rules (fast, certified) are refused on periodic lattices (exit 2, one line,
+# nothing written).
+set -u
+D=${DRYFRAC:-build/dryfrac}
+PY=/usr/bin/python3
+T=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_trunper.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+fail=0
+ok() { echo "ok: $1"; }
+bad() { echo "FAIL: $1"; fail=1; }
+P0="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s lattice.boundary_xy=periodic
+    -s time.t_end_h=150 -s run.vtk_times=100,150 -s run.progress=off"
+P="$P0 -s elastic.relax=exact"
+
+"$D" run $P -s run.threads=2 -o "$T/a" > "$T/log" 2>&1 || { bad "periodic run"; cat "$T/log"; exit 1; }
+n=$(($(wc -l < "$T/a/cracks.tsv") - 1))
+awk -F'\t' 'NR > 1 { if ($3 < 0 || $3 > 7 || $4 < 0 || $4 > 7 || $5 < 0 || $5 > 8) bad = 1
+                     if (($3 == 7 && $6 == 1) || ($4 == 7 && $7 == 1) || ($4 == 0 && $7 == -1)) seam++ }
+            END { printf "  %d seam springs broken\n", seam; exit bad || seam == 0 }' "$T/a/cracks.tsv" \
+    && ok "$n breaks, inside 0..7 x 0..7, springs across the seam among them" || bad "crack indices / no seam breaks"
+for t in 100 150; do
+    awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i }
+                NR > 1 && $c["broken"] == 0 && $c["force_over_Fc"] > m { m = $c["force_over_Fc"] }
+                END { printf "  t = '$t' h: max intact force %.4f F_c\n", m; exit !(m <= 1) }' "$T/a/springs_$t.tsv" \
+        && ok "t = $t h: no intact spring over F_c" || bad "t = $t h: a spring over F_c"
+done
+
+# SIGTERM mid-run, resume: every output as the uninterrupted run's
+"$D" run $P -s run.threads=2 -s run.checkpoint_every_h=7 -o "$T/b" > "$T/log" 2>&1 &
+pid=$!
+i=0
+while [ $i -lt 200 ] && [ "$({ wc -l < "$T/b/cracks.tsv"; } 2> /dev/null || echo 0)" -lt $((n / 2)) ]; do sleep 0.1; i=$((i + 1)); done
+kill -TERM $pid 2> /dev/null
+wait $pid
+rc=$?
+"$D" resume "$T/b" > "$T/log2" 2>&1 || { bad "resume"; cat "$T/log2"; }
+same=1
+for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
+    cmp -s "$T/a/$f" "$T/b/$f" || { same=0; echo "  $f differs"; }
+done
+[ $same = 1 ] && [ $rc -eq 6 ] && ok "SIGTERM (exit $rc) + resume: outputs bit for bit" || bad "resume (first leg exit $rc)"
+h5dump -d /arrays/periods "$T/b/checkpoint.h5" > /dev/null 2>&1 && ok "checkpoint holds arrays/periods" || bad "no periods in the checkpoint"
+
+"$D" run $P -s run.threads=1 -o "$T/c" > "$T/log" 2>&1 && cmp -s "$T/a/cracks.tsv" "$T/c/cracks.tsv" \
+    && ok "1 and 2 threads: the same cracks.tsv" || bad "thread count changes the run"
+
+if $PY -c 'import meshio' 2> /dev/null; then
+    $PY - "$T/a/lattice_150.vtu" <<'PY' && ok "lattice_150.vtu read back: 8 x 8 x 9 points" || bad "VTK snapshot"
+import sys, meshio
+m = meshio.read(sys.argv[1])
+assert m.points.shape == (8 * 8 * 9, 3), m.points.shape
+assert m.cell_data['broken'][0].sum() > 0
+PY
+fi
+
+"$D" polygons "$T/a" > "$T/log" 2>&1 &&
+    awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 { n++; s += $c["touches_side"] }
+                END { printf "  %d cells\n", n; exit !(n > 0 && s == 0) }' "$T/a/cells.tsv" \
+    && ok "polygons: cells wrap (none touches a side)" || { bad "polygons"; cat "$T/log"; }
+"$D" figures "$T/a" > "$T/log" 2>&1 && [ -s "$T/a/figures/crack_t.png" ] && ok "figures" || { bad "figures"; cat "$T/log"; }
+
+for m in fast certified; do
+    "$D" run $P0 -s elastic.relax=$m -o "$T/r_$m" > "$T/out" 2> "$T/err"
+    rc=$?
+    [ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -e "$T/r_$m" ] && ok "relax = $m refused: $(cat "$T/err")" \
+        || { bad "relax = $m on periodic: rc $rc"; cat "$T/err"; }
+done
+exit $fail
