@@ -116,7 +116,10 @@ const double *lattice_theta(const lattice *lat);
 double lattice_rest_length(const lattice *lat, size_t sid);
 double lattice_spring_length(const lattice *lat, size_t sid);
 
-/* Energy and gradient restricted to a box of nodes [lo,hi] (inclusive, clipped):
+/* Periodic lattices: the box functions below compute the whole lattice (every box
+ * entry right; the energy then differs from the box's by a constant of the box nodes),
+ * and lattice_block_residual runs on free lattices only (linear offsets).
+ * Energy and gradient restricted to a box of nodes [lo,hi] (inclusive, clipped):
  * returns the energy of every spring with an end in the box (plus a few corner
  * springs within one node of it), and g = dE/dr on the box nodes. g is a full
  * 3*n_nodes array; entries on the box grown by one node are overwritten (only
