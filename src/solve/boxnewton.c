@@ -9,7 +9,8 @@
  * box-local single-precision vectors stored by component (lat_kernel_blocks_box):
  * its rows vectorise, and each Newton step starts from the double gradient. Falls
  * back to the nonlinear CG (relax_cg_region) when a Newton step does not reduce the
- * residual. */
+ * residual. Positions of the box only (a window keeps the periods of a periodic
+ * lattice fixed; those go to relax_cg_region: the box-local layout does not wrap). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

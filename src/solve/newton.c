@@ -6,7 +6,8 @@
  * inner CG runs in single precision on vectors stored by component, the layout of
  * the block product and of the multigrid's fine level: it only has to reduce the
  * residual by NEWTON_ETA; gradients, energies and the line search stay double.
- * Box solves use the plain CG of relax.c. */
+ * Box solves use the plain CG of relax.c. Its vectors are the 3n positions: periodic
+ * lattices (3n + 2 unknowns, docs/periodic.md) go to the CG of relax.c instead. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
