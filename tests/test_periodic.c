@@ -357,8 +357,37 @@ static void check_profile(double kappa, double rtol_lin)
     lattice_free(L);
 }
 
+/* A periodic lattice with springs broken (across the seams too, so the equilibrium is
+ * not the layer-by-layer one): energy and periods against LAMMPS (boundary p p f,
+ * fix box/relax x 0.0 y 0.0: bench/lammps/in.relax_periodic on `make_data.py 6 data.lmp
+ * --periodic 5 4 bench/lammps/broken_periodic.txt` with `--centre 3`; lmp 20220106,
+ * 2026-12-20) to 1e-8 relative (measured 2e-15 energy, 2e-14 periods). */
+static void check_lammps_broken(void)
+{
+    static const int BR[][4] = {{2, 0, 0, 1}, {2, 1, 0, 1}, {2, 2, 0, 1}, {2, 3, 0, 1}, {2, 0, 1, 1}, {2, 1, 1, 1},
+                                {2, 2, 1, 1}, {2, 3, 1, 1}, {2, 0, 0, 3}, {2, 1, 0, 3}, {2, 2, 0, 4}, {2, 3, 0, 4},
+                                {4, 1, 0, 0}, {4, 2, 1, 0}, {4, 3, 2, 3}, {0, 0, 0, 4}, {1, 3, 0, 1}, {3, 3, 1, 7},
+                                {0, 2, 2, 5}, {1, 1, 1, 6}};
+    const double E_lmp = 0.16786855391081262, Lx_lmp = 4.777617538175261, Ly_lmp = 3.8266634767342911;
+    lattice *L = make_p(5, 4, 6, 1.0, 0.5);
+    fixture_sigmoid_theta(L, 3.0);
+    for (size_t b = 0; b < sizeof BR / sizeof BR[0]; b++)
+        lattice_break(L, lattice_spring_id(L, BR[b][0], BR[b][1], BR[b][2], BR[b][3]));
+    CHECK(lattice_n_broken(L) == 20, "%zu broken", lattice_n_broken(L));
+    CHECK(relax_full(L, 1e-12) == DF_OK, "relax with broken springs");
+    double per[2], E = lattice_energy(L);
+    lattice_periods(L, per);
+    printf("broken springs: E = %.15g (LAMMPS %.15g, rel %.2g), periods %.15g %.15g (rel %.2g %.2g)\n", E, E_lmp,
+           fabs(E / E_lmp - 1), per[0], per[1], fabs(per[0] / Lx_lmp - 1), fabs(per[1] / Ly_lmp - 1));
+    CHECK_CLOSE(E, E_lmp, 1e-8, 0);
+    CHECK_CLOSE(per[0], Lx_lmp, 1e-8, 0);
+    CHECK_CLOSE(per[1], Ly_lmp, 1e-8, 0);
+    lattice_free(L);
+}
+
 int main(void)
 {
+    check_lammps_broken();
     check_derivatives();
     check_elastic();
     check_uniform();

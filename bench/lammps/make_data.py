@@ -8,9 +8,11 @@ K = k/2 gives dryfrac's 1/2 k (|r| - a)^2 (eqnEne).
 
 usage: make_data.py N data.lmp                    -> network (undeformed positions)
        make_data.py N coeffs.in --centre C        -> bond_coeff lines for theta centre C (N = N_z)
-       make_data.py N data.lmp --periodic NX NY   -> laterally periodic network (lattice.boundary_xy =
+       make_data.py N data.lmp --periodic NX NY [BROKEN]
+                                                  -> laterally periodic network (lattice.boundary_xy =
                                                      periodic): NX x NY nodes per layer, N+1 layers,
-                                                     periods NX, NY; for `boundary p p f`
+                                                     periods NX, NY; for `boundary p p f`; BROKEN: a
+                                                     file of "X Y Z d" lines, springs left out
        make_data.py N theta.tsv --theta C         -> dryfrac's --theta table for centre C
 """
 import math
@@ -79,7 +81,7 @@ def data(N, out):
             f.write("%d %d %d %d\n" % (i + 1, t, a, b))
 
 
-def data_periodic(N, nx, ny, out):
+def data_periodic(N, nx, ny, out, broken=frozenset()):
     """Springs wrap in x and y (node nx is node 0), z is free: the bonds of every slot
     of dryfrac's periodic stencil (src/lattice/stencil.h); LAMMPS takes the minimum
     image, which is the stencil's image for nx, ny >= 3."""
@@ -91,7 +93,7 @@ def data_periodic(N, nx, ny, out):
             for Y in range(ny):
                 for X in range(nx):
                     Z2 = Z + dz
-                    if 0 <= Z2 < s:
+                    if 0 <= Z2 < s and (X, Y, Z, d) not in broken:
                         bonds.append((btype(N, d, Z, dz), node(X, Y, Z), node((X + dx) % nx, (Y + dy) % ny, Z2)))
     with open(out, "w") as f:
         f.write("dryfrac periodic spring network %dx%dx%d\n\n%d atoms\n%d bonds\n1 atom types\n%d bond types\n\n" %
@@ -117,7 +119,11 @@ def theta_table(N, c, out):
 if __name__ == "__main__":
     N = int(sys.argv[1])
     if len(sys.argv) > 3 and sys.argv[3] == "--periodic":
-        data_periodic(N, int(sys.argv[4]), int(sys.argv[5]), sys.argv[2])
+        br = frozenset()
+        if len(sys.argv) > 6:
+            br = frozenset(tuple(int(v) for v in l.split()) for l in open(sys.argv[6])
+                           if l.strip() and not l.startswith("#"))
+        data_periodic(N, int(sys.argv[4]), int(sys.argv[5]), sys.argv[2], br)
     elif len(sys.argv) > 3 and sys.argv[3] == "--theta":
         theta_table(N, float(sys.argv[4]), sys.argv[2])
     elif len(sys.argv) > 3 and sys.argv[3] == "--centre":
