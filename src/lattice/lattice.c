@@ -651,19 +651,14 @@ size_t lattice_hess_block_floats(const lattice *L) { return LAT_HB * (size_t)LAT
  * for slot (d, i); invalid slots are not written (zero from the allocation). Rows
  * of valid slots are contiguous in X: the loop vectorises, square root included. */
 /* The blocks of one run of m slots of direction d from node (X0, Y, Z). */
-static void hess_block_run(const lattice *L, const double *x, float *G, int d, int X0, int Y, int Z, int m, long off,
-                           const int w[2])
+/* The loop of hess_block_run; inlined twice, with sh a constant: the run inside a row
+ * keeps the shift-free loop that vectorises, a run across a periodic seam adds the
+ * image shift (shx, shy). */
+static inline __attribute__((always_inline)) void hess_block_loop(const double *xi, const double *xj, int m, float kf,
+                                                                   float af, float gnf, const int sh, double shx,
+                                                                   double shy, float *restrict g0, float *restrict g1,
+                                                                   float *restrict g2, float *restrict g3)
 {
-    /* across a periodic seam: the far end's image (w = 0 on free lattices) */
-    const double shx = w[0] ? w[0] * x[3 * L->n] : 0.0, shy = w[1] ? w[1] * x[3 * L->n + 1] : 0.0;
-    const int sh = w[0] | w[1];
-    const size_t n = L->n;
-    const float gnf = L->exact_hessian ? 0.0f : 1.0f;
-    const float kf = (float)L->k[d], af = (float)L->rest[d * L->sz + Z];
-    const size_t i0 = lattice_node(L, X0, Y, Z);
-    float *restrict g0 = G + (LAT_HB * (size_t)d) * n + i0, *restrict g1 = g0 + n, *restrict g2 = g1 + n,
-                    *restrict g3 = g2 + n;
-    const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
     for (int t = 0; t < m; t++) {
         /* the spring vector in double (differences of positions ~N), the
          * rest in single precision: c1 = k(1 - a/l) keeps an absolute error
@@ -682,6 +677,22 @@ static void hess_block_run(const lattice *L, const double *x, float *G, int d, i
         g2[t] = w * r1;
         g3[t] = w * r2;
     }
+}
+
+static void hess_block_run(const lattice *L, const double *x, float *G, int d, int X0, int Y, int Z, int m, long off,
+                           const int w[2])
+{
+    const size_t n = L->n;
+    const float gnf = L->exact_hessian ? 0.0f : 1.0f;
+    const float kf = (float)L->k[d], af = (float)L->rest[d * L->sz + Z];
+    const size_t i0 = lattice_node(L, X0, Y, Z);
+    float *restrict g0 = G + (LAT_HB * (size_t)d) * n + i0, *restrict g1 = g0 + n, *restrict g2 = g1 + n,
+                    *restrict g3 = g2 + n;
+    const double *xi = x + 3 * i0, *xj = x + 3 * (size_t)((long)i0 + off);
+    if (w[0] | w[1]) /* across a periodic seam: the far end's image */
+        hess_block_loop(xi, xj, m, kf, af, gnf, 1, w[0] * x[3 * n], w[1] * x[3 * n + 1], g0, g1, g2, g3);
+    else
+        hess_block_loop(xi, xj, m, kf, af, gnf, 0, 0.0, 0.0, g0, g1, g2, g3);
 }
 
 void lattice_hess_blocks(const lattice *L, const double *x, float *G)
