@@ -3,7 +3,8 @@
 # (lattice.boundary_xy = periodic, elastic.relax = exact; docs/periodic.md): springs
 # across the seam break, no intact spring is over F_c at the snapshots, the cracks
 # stay inside the periodic index ranges; SIGTERM + resume gives every output bit for
-# bit (the periods are in the checkpoint); 1 and 2 threads agree; the VTK snapshot
+# bit (the periods are in the checkpoint; resume --relax fast refused); 1 and 2
+# threads agree; an ensemble of periodic members runs; the VTK snapshot
 # reads back; polygons (cells wrap: none touches a side) and figures run on it; the
 # window rules (fast, certified) are refused on periodic lattices (exit 2, one line,
 # nothing written).
@@ -40,6 +41,10 @@ while [ $i -lt 200 ] && [ "$({ wc -l < "$T/b/cracks.tsv"; } 2> /dev/null || echo
 kill -TERM $pid 2> /dev/null
 wait $pid
 rc=$?
+"$D" resume "$T/b" --relax fast > "$T/out" 2> "$T/err"
+rr=$?
+[ $rr -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && ok "resume --relax fast refused on periodic: $(cat "$T/err")" \
+    || { bad "resume --relax fast: rc $rr"; cat "$T/err"; }
 "$D" resume "$T/b" > "$T/log2" 2>&1 || { bad "resume"; cat "$T/log2"; }
 same=1
 for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
@@ -65,6 +70,11 @@ fi
                 END { printf "  %d cells\n", n; exit !(n > 0 && s == 0) }' "$T/a/cells.tsv" \
     && ok "polygons: cells wrap (none touches a side)" || { bad "polygons"; cat "$T/log"; }
 "$D" figures "$T/a" > "$T/log" 2>&1 && [ -s "$T/a/figures/crack_t.png" ] && ok "figures" || { bad "figures"; cat "$T/log"; }
+
+# an ensemble of periodic members (one job each)
+"$D" ensemble -s lattice.N_x=6 -s lattice.N_y=6 -s lattice.N_z=6 -s lattice.boundary_xy=periodic -s elastic.relax=exact \
+    -s time.t_end_h=150 -s run.progress=off --seeds 1-2 --jobs 2 -o "$T/ens" > "$T/log" 2>&1 &&
+    [ -s "$T/ens/ensemble_depth.tsv" ] && ok "ensemble of 2 periodic members" || { bad "periodic ensemble"; tail -3 "$T/log"; }
 
 for m in fast certified; do
     "$D" run $P0 -s elastic.relax=$m -o "$T/r_$m" > "$T/out" 2> "$T/err"
