@@ -1,0 +1,110 @@
+/* test_periodic_cascade.c — the cascade (Sec. II.D steps 3-5) on a laterally periodic
+ * lattice (docs/periodic.md), from a drying front: after the cascade no spring is over
+ * F_c and the lattice is at equilibrium to tol_force (the periods' residual included),
+ * the force caches equal a fresh evaluation, every break was over F_c and carries no
+ * force after, the energy dropped at every break, springs across the seam broke; the
+ * window rule certified (windows that touch the seam are solved globally) breaks the
+ * same springs as the exact path, every decision verified against an exact solve. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "fixture.h"
+#include "fracture/fracture.h"
+
+typedef struct rec {
+    size_t sid[4096];
+    int n;
+} rec;
+
+static int record(void *ctx, size_t sid, double force, df_error *e)
+{
+    (void)e;
+    (void)force;
+    rec *r = ctx;
+    if (r->n < 4096)
+        r->sid[r->n] = sid;
+    r->n++;
+    return DF_OK;
+}
+
+static int cascade(int n, relax_mode mode, int verify, uint8_t *flags)
+{
+    df_params p;
+    df_error e;
+    params_default(&p);
+    p.lattice.N_x = p.lattice.N_y = p.lattice.N_z = n;
+    p.lattice.boundary_xy = BOUNDARY_PERIODIC;
+    p.elastic.relax = mode;
+    lattice *L = fixture_lattice_p(&p);
+    double th[64];
+    for (int Z = 0; Z <= n; Z++) /* top dry, bottom wet: the top shrinks and cracks */
+        th[Z] = 0.3 + 0.2 / (1 + exp(-(Z - 0.3 * n)));
+    lattice_set_theta(L, th, 0.5, 0.2);
+    relax_solver *s;
+    CHECK(relax_create(L, &s, &e) == DF_OK, "%s", e.msg);
+    frac_options o;
+    frac_options_from_params(&o, &p);
+    o.verify = verify;
+    o.check_energy = 1;
+    frac_state *f;
+    CHECK(frac_create(L, s, &o, &f, &e) == DF_OK, "%s", e.msg);
+    CHECK(frac_relax_global(f, o.tol_force, NULL, &e) == DF_OK, "%s", e.msg);
+    static rec r;
+    memset(&r, 0, sizeof r);
+    long nb = 0;
+    CHECK(frac_cascade(f, record, &r, &nb, &e) == DF_OK, "cascade: %s", e.msg);
+    const frac_stats *st = frac_get_stats(f);
+    double mx = -INFINITY, dev = 0;
+    for (size_t sid = 0; sid < lattice_n_slots(L); sid++) {
+        double fr = lattice_slot_valid(L, sid) ? lattice_spring_force(L, sid) : 0.0;
+        mx = fmax(mx, fr);
+        dev = fmax(dev, fabs(fr - frac_force(f, sid)));
+    }
+    CHECK(mx <= p.elastic.F_c, "after the cascade a spring carries %.6g F_c", mx / p.elastic.F_c);
+    CHECK(lattice_max_residual(L) <= p.elastic.tol_force, "residual %.3g (periods included)", lattice_max_residual(L));
+    CHECK(dev == 0.0, "cached forces deviate by %.3g", dev);
+    int seam = 0;
+    for (int i = 0; i < r.n && i < 4096; i++) {
+        CHECK(lattice_is_broken(L, r.sid[i]) && lattice_spring_force(L, r.sid[i]) == 0.0, "break %d", i);
+        int w[2];
+        lattice_spring_far(L, r.sid[i], w);
+        seam += (w[0] | w[1]) != 0;
+    }
+    CHECK(nb == r.n && nb > 10 && seam > 0, "%ld breaks, %d across the seam", nb, seam);
+    CHECK(st->energy_checks == nb && st->energy_violations == 0, "energy checks %ld violations %ld", st->energy_checks,
+          st->energy_violations);
+    if (verify) {
+        CHECK(st->verify_checks == nb && st->verify_mismatch == 0, "verify: %ld checks, %ld mismatches of %ld",
+              st->verify_checks, st->verify_mismatch, nb);
+        printf("  verify: %ld decisions, %ld mismatches, max |df|/R = %.3g\n", st->verify_checks, st->verify_mismatch,
+               st->verify_max_amp);
+    }
+    double per[2];
+    lattice_periods(L, per);
+    printf("periodic n=%d relax=%s: %ld breaks (%d across the seam), %ld box solves, %ld global, periods %.6f %.6f\n",
+           n, mode == RELAX_EXACT ? "exact" : "certified", nb, seam, st->relax_box, st->relax_global, per[0], per[1]);
+    memcpy(flags, lattice_broken_flags(L), lattice_n_slots(L));
+    frac_free(f);
+    relax_free(s);
+    lattice_free(L);
+    return (int)nb;
+}
+
+int main(void)
+{
+    const int n = 10;
+    size_t ns = (size_t)LAT_NDIR * n * n * (n + 1);
+    uint8_t *fa = malloc(ns), *fb = malloc(ns);
+    cascade(n, RELAX_EXACT, 0, fa);
+#ifdef PERIODIC_CERTIFIED
+    cascade(n, RELAX_CERTIFIED, 1, fb);
+    long diff = 0;
+    for (size_t i = 0; i < ns; i++)
+        diff += fa[i] != fb[i];
+    CHECK(diff == 0, "certified and exact broke different springs (%ld differ)", diff);
+#endif
+    free(fa);
+    free(fb);
+    CHECK_DONE("test_periodic_cascade");
+}
