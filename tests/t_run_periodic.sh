@@ -5,9 +5,9 @@
 # stay inside the periodic index ranges; SIGTERM + resume gives every output bit for
 # bit (the periods are in the checkpoint; resume --relax fast refused); 1 and 2
 # threads agree; an ensemble of periodic members runs; the VTK snapshot
-# reads back; polygons (cells wrap: none touches a side) and figures run on it; the
-# window rules (fast, certified) are refused on periodic lattices (exit 2, one line,
-# nothing written).
+# reads back; polygons (cells wrap: none touches a side) and figures run on it;
+# certified gives the exact run; fast is refused on periodic lattices (exit 2, one
+# line, nothing written).
 set -u
 D=${DRYFRAC:-build/dryfrac}
 PY=/usr/bin/python3
@@ -76,10 +76,12 @@ fi
     -s time.t_end_h=150 -s run.progress=off --seeds 1-2 --jobs 2 -o "$T/ens" > "$T/log" 2>&1 &&
     [ -s "$T/ens/ensemble_depth.tsv" ] && ok "ensemble of 2 periodic members" || { bad "periodic ensemble"; tail -3 "$T/log"; }
 
-for m in fast certified; do
-    "$D" run $P0 -s elastic.relax=$m -o "$T/r_$m" > "$T/out" 2> "$T/err"
-    rc=$?
-    [ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -e "$T/r_$m" ] && ok "relax = $m refused: $(cat "$T/err")" \
-        || { bad "relax = $m on periodic: rc $rc"; cat "$T/err"; }
-done
+# certified: at 8^3 every window touches the seam and is solved globally: the exact run
+# (tests/test_periodic_cascade.c has windows off the seam, every decision verified)
+"$D" run $P0 -s elastic.relax=certified -o "$T/cert" > "$T/log" 2>&1 && cmp -s "$T/a/cracks.tsv" "$T/cert/cracks.tsv" \
+    && ok "relax = certified: the exact run's cracks.tsv" || bad "certified differs from exact"
+"$D" run $P0 -s elastic.relax=fast -o "$T/r_fast" > "$T/out" 2> "$T/err"
+rc=$?
+[ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -e "$T/r_fast" ] && ok "relax = fast refused: $(cat "$T/err")" \
+    || { bad "relax = fast on periodic: rc $rc"; cat "$T/err"; }
 exit $fail

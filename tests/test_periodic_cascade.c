@@ -10,6 +10,7 @@
 
 #include "check.h"
 #include "fixture.h"
+#include "core/rng.h"
 #include "fracture/fracture.h"
 
 typedef struct rec {
@@ -28,7 +29,7 @@ static int record(void *ctx, size_t sid, double force, df_error *e)
     return DF_OK;
 }
 
-static int cascade(int n, relax_mode mode, int verify, uint8_t *flags)
+static int cascade(int n, double top, relax_mode mode, int verify, uint8_t *flags)
 {
     df_params p;
     df_error e;
@@ -39,8 +40,15 @@ static int cascade(int n, relax_mode mode, int verify, uint8_t *flags)
     lattice *L = fixture_lattice_p(&p);
     double th[64];
     for (int Z = 0; Z <= n; Z++) /* top dry, bottom wet: the top shrinks and cracks */
-        th[Z] = 0.3 + 0.2 / (1 + exp(-(Z - 0.3 * n)));
+        th[Z] = top + (0.5 - top) / (1 + exp(-(Z - 0.3 * n)));
     lattice_set_theta(L, th, 0.5, 0.2);
+    /* a few broken top springs: without them every top spring is alike (translation
+     * invariance) and the cascade is all ties, decided by round-off */
+    rng_state rg;
+    rng_seed(&rg, 7);
+    for (int i = 0; i < 5; i++)
+        lattice_break(L, lattice_spring_id(L, (int)rng_below(&rg, (uint64_t)n), (int)rng_below(&rg, (uint64_t)n), 0,
+                                           (int)rng_below(&rg, 2)));
     relax_solver *s;
     CHECK(relax_create(L, &s, &e) == DF_OK, "%s", e.msg);
     frac_options o;
@@ -93,12 +101,14 @@ static int cascade(int n, relax_mode mode, int verify, uint8_t *flags)
 
 int main(void)
 {
-    const int n = 10;
+    /* 12^3: windows off the seam exist (87 window solves in the certified cascade) */
+    const int n = 12;
+    const double top = 0.44;
     size_t ns = (size_t)LAT_NDIR * n * n * (n + 1);
     uint8_t *fa = malloc(ns), *fb = malloc(ns);
-    cascade(n, RELAX_EXACT, 0, fa);
-#ifdef PERIODIC_CERTIFIED
-    cascade(n, RELAX_CERTIFIED, 1, fb);
+    cascade(n, top, RELAX_EXACT, 0, fa);
+#if 1 /* certified on periodic lattices */
+    cascade(n, top, RELAX_CERTIFIED, 1, fb);
     long diff = 0;
     for (size_t i = 0; i < ns; i++)
         diff += fa[i] != fb[i];

@@ -691,6 +691,8 @@ static int decide_certified(frac_state *f, cascade_ctx *c, frac_decision *dec, d
     size_t s1, s2;
     global_top2(f, &m1, &s1, &m2, &s2);
     double R = frac_max_residual(f);
+    if (lattice_periodic(f->lat)) /* window solves keep the periods: their residual counts too */
+        R = max_nan(R, lattice_period_residual_now(f->lat));
     if (isnan(m1) || isnan(R))
         return df_error_set(e, DF_ENUM, "fracture: NaN spring force or node residual (numerical failure)");
     int brk = m1 > Fc;
@@ -992,6 +994,9 @@ static int cascade_global(frac_state *f, double tol, df_error *e)
  * fails only if that fails too). */
 static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], double tol, double gtol, df_error *e)
 {
+    const lat_stencil S = lattice_stencil(f->lat);
+    if (!lat_st_box_inside(&S, lo, hi)) /* a window across a periodic seam: solved globally (windows do not wrap) */
+        return cascade_global(f, gtol, e);
     int rc = relax_box(f, lo, hi, tol, e);
     if (rc != DF_ENUM)
         return rc;

@@ -428,8 +428,8 @@ static double row_kernel(const lattice *L, lat_op op, int d, double a, size_t i0
 
 /* The same operations for the springs of a run that crosses a periodic seam: the
  * far end's image x_j + w L (L the periods, x[3n], x[3n+1]), the periods' share of
- * v likewise, and the period entries of y, dE/dL = sum w f, into pg. Scalar: a
- * wrapping run is one column or one row of a plane. */
+ * v likewise, and the period entries of y, dE/dL = sum w f, into pg (y = NULL: pg
+ * only). Scalar: a wrapping run is one column or one row of a plane. */
 static double wrap_kernel(const lattice *L, lat_op op, int d, double a, size_t i0, int m, long off, const int w[2],
                           const double *x, const double *v, const float *G, double *y, double pg[2])
 {
@@ -478,7 +478,7 @@ static double wrap_kernel(const lattice *L, lat_op op, int d, double a, size_t i
             double nu = kk * (nx * u[0] + ny * u[1] + nz * u[2]);
             f[0] = nu * nx, f[1] = nu * ny, f[2] = nu * nz;
         }
-        for (int q = 0; q < 3; q++) {
+        for (int q = 0; q < 3 && y; q++) {
             y[3 * i + q] -= f[q];
             y[3 * j + q] += f[q];
         }
@@ -537,11 +537,13 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, const 
 {
     int glo[3], ghi[3];
     int s[3] = {L->sx, L->sy, L->sz};
-    /* periodic: always the whole lattice (every box entry is right, and the energy
-     * differs from the box's by a constant of the box nodes); y carries the periods'
+    /* periodic: a box whose springs cross no seam as on a free lattice, any other box
+     * as the whole lattice (every box entry is right, and the energy differs from the
+     * box's by a constant of the box nodes); the whole lattice's y carries the periods'
      * gradient dE/dL (y[3n], y[3n+1]), summed per plane, then in plane order */
     const int full[3] = {0, 0, 0}, fullhi[3] = {s[0] - 1, s[1] - 1, s[2] - 1};
-    const int *lo = L->periodic ? full : lo_in, *hi = L->periodic ? fullhi : hi_in;
+    const int whole = L->periodic && !lat_st_box_inside(&L->st, lo_in, hi_in);
+    const int *lo = whole ? full : lo_in, *hi = whole ? fullhi : hi_in;
     double pgp[LAT_MAXROW][2];
     for (int c = 0; c < 3; c++) {
         glo[c] = lo[c] > 0 ? lo[c] - 1 : 0;
@@ -568,7 +570,7 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, const 
     double e = 0.0;
     for (int Z = z0; Z <= z1; Z++)
         e += ep[Z];
-    if (L->periodic) {
+    if (whole) {
         double g0 = 0.0, g1 = 0.0;
         for (int Z = z0; Z <= z1; Z++)
             g0 += pgp[Z][0], g1 += pgp[Z][1];
@@ -874,6 +876,31 @@ double lattice_period_residual(const lattice *L, const double *g)
         return 0.0;
     /* dE/dL_x = -(x force across the seam plane) = -(mean sigma_xx) L_y L_z: per node of the plane */
     double fx = fabs(g[3 * L->n]) / ((double)L->sy * L->sz), fy = fabs(g[3 * L->n + 1]) / ((double)L->sx * L->sz);
+    return isnan(fx) || fx > fy ? fx : fy;
+}
+
+double lattice_period_residual_now(const lattice *L)
+{
+    if (!L->periodic)
+        return 0.0;
+    /* dE/dL from the springs across the seams only: the wrapping runs of every row */
+    double pg[2] = {0.0, 0.0};
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int d = 0; d < LAT_NDIR; d++) {
+            int lo[3], hi[3];
+            lat_dir_range(L, d, lo, hi);
+            if (Z < lo[2] || Z > hi[2])
+                continue;
+            for (int Y = 0; Y < L->sy; Y++) {
+                lat_seg sg[2];
+                const int ns = lat_st_row_segs(&L->st, d, Y, Z, lo[0], hi[0], sg);
+                for (int k = 0; k < ns; k++)
+                    if (sg[k].w[0] | sg[k].w[1])
+                        wrap_kernel(L, LAT_OP_GRAD, d, L->rest[d * L->sz + Z], lattice_node(L, sg[k].x0, Y, Z),
+                                    sg[k].x1 - sg[k].x0 + 1, sg[k].off, sg[k].w, L->x, NULL, NULL, NULL, pg);
+            }
+        }
+    double fx = fabs(pg[0]) / ((double)L->sy * L->sz), fy = fabs(pg[1]) / ((double)L->sx * L->sz);
     return isnan(fx) || fx > fy ? fx : fy;
 }
 

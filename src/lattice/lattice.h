@@ -101,6 +101,9 @@ double lattice_max_residual(const lattice *lat);
  * max(|dE/dL_x| / (n_y n_z), |dE/dL_y| / (n_x n_z)) = |mean lateral stress| a0^2
  * (dE/dL_x is minus the x force across the seam plane); 0 on free lattices. */
 double lattice_period_residual(const lattice *lat, const double *g);
+/* The same at the current positions, from the springs across the seams only (cost ~
+ * the seams' springs). */
+double lattice_period_residual_now(const lattice *lat);
 
 /* Broken-flag array access for checkpoints: one byte per slot (1 = broken). */
 const uint8_t *lattice_broken_flags(const lattice *lat);

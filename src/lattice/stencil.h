@@ -79,6 +79,14 @@ static inline int lat_st_col_inside(const lat_stencil *S, int d, int sg, int X)
     return Xn >= 0 && Xn < S->s[0];
 }
 
+/* 1 if no spring with an end in box [lo, hi] crosses a periodic seam (always on free
+ * lattices): the box keeps one node off the seam's two sides in x and y, so the box
+ * kernels, windows and caches need no wrap for it. */
+static inline int lat_st_box_inside(const lat_stencil *S, const int lo[3], const int hi[3])
+{
+    return !S->periodic || (lo[0] >= 1 && lo[1] >= 1 && hi[0] <= S->s[0] - 2 && hi[1] <= S->s[1] - 2);
+}
+
 /* Node index of (X, Y, Z), X fastest (lattice_node). */
 static inline size_t lat_st_node(const lat_stencil *S, int X, int Y, int Z)
 {

@@ -41,11 +41,11 @@ static int spring_layer(const lattice *lat, size_t sid)
 int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e)
 {
     *out = NULL;
-    /* periodic lattices: the global-solve path only (the windows and tiles of fast and
-     * certified do not wrap across the seam yet: docs/periodic.md) */
-    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC && p->elastic.relax != RELAX_EXACT)
-        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic needs elastic.relax = exact (the windows "
-                                          "of fast and certified do not wrap yet; docs/periodic.md)");
+    /* periodic lattices: exact, or certified (its windows across the seam solved
+     * globally); fast's tiles and error bound do not wrap yet (docs/periodic.md) */
+    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC && p->elastic.relax == RELAX_FAST)
+        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic needs elastic.relax = exact or certified "
+                                          "(fast's tiles do not wrap yet; docs/periodic.md)");
     if (strlen(dir) >= SIM_DIR_MAX)
         return df_error_set(e, DF_EINPUT, "run: output path too long");
     struct sim *s = calloc(1, sizeof *s);
