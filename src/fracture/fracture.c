@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "lattice/stencil.h"
 #include "core/progress.h"
 
 struct frac_state {
@@ -170,7 +171,7 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
     }
     if (f->opt.verify) {
-        f->save_pos = malloc(3 * f->nn * sizeof(double));
+        f->save_pos = malloc(lattice_n_dof(lat) * sizeof(double));
         f->save_force = malloc(f->nslots * sizeof(double));
         if (!f->save_pos || !f->save_force) {
             frac_free(f);
@@ -224,6 +225,9 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                                const int ghi[3])
 {
     const double *r = lattice_positions_const(f->lat);
+    const lat_stencil S = lattice_stencil(f->lat);
+    double per[2];
+    lattice_periods(f->lat, per);
 #pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > LAT_PAR_NODES)
     for (int Z = lo[2]; Z <= hi[2]; Z++)
         for (int Y = lo[1]; Y <= hi[1]; Y++)
@@ -237,14 +241,17 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                 double F[3] = {0, 0, 0};
                 for (int d = 0; d < LAT_NDIR; d++)
                     for (int sgn = 1; sgn >= -1; sgn -= 2) {
-                        int X2 = X + sgn * LAT_DIR[d][0], Y2 = Y + sgn * LAT_DIR[d][1], Z2 = Z + sgn * LAT_DIR[d][2];
-                        if (X2 < 0 || X2 >= f->sx || Y2 < 0 || Y2 >= f->sy || Z2 < 0 || Z2 >= f->sz)
+                        const int p[3] = {X, Y, Z};
+                        int q[3], w[2];
+                        if (!lat_st_far(&S, d, sgn, p, q, w))
                             continue;
-                        size_t b = node_at(f, X2, Y2, Z2);
+                        size_t b = node_at(f, q[0], q[1], q[2]);
                         double fs = f->force[(size_t)d * f->nn + (sgn > 0 ? a : b)];
                         if (fs == 0.0)
                             continue;
                         double u0 = r[3 * b] - r[3 * a], u1 = r[3 * b + 1] - r[3 * a + 1], u2 = r[3 * b + 2] - r[3 * a + 2];
+                        if (w[0] | w[1]) /* across a periodic seam: the image of b */
+                            u0 += w[0] * per[0], u1 += w[1] * per[1];
                         double len = sqrt(u0 * u0 + u1 * u1 + u2 * u2);
                         if (len <= 0)
                             continue;
@@ -569,6 +576,12 @@ void frac_break_now(frac_state *f, size_t sid)
                  Z < Z + LAT_DIR[d][2] ? Z : Z + LAT_DIR[d][2]};
     int hi[3] = {X > X + LAT_DIR[d][0] ? X : X + LAT_DIR[d][0], Y > Y + LAT_DIR[d][1] ? Y : Y + LAT_DIR[d][1],
                  Z > Z + LAT_DIR[d][2] ? Z : Z + LAT_DIR[d][2]};
+    int w[2];
+    lattice_spring_far(f->lat, sid, w);
+    if (w[0] | w[1]) { /* across a periodic seam: the box would not wrap, take every node */
+        lo[0] = lo[1] = lo[2] = 0;
+        hi[0] = f->sx - 1, hi[1] = f->sy - 1, hi[2] = f->sz - 1;
+    }
     update_box(f, lo, hi);
 }
 
@@ -597,7 +610,7 @@ static double box_volume(const int lo[3], const int hi[3])
  * globally to tol; verify_restore puts it back, with the checks recorded in keep. */
 static int verify_solve(frac_state *f, double tol, frac_stats *keep, double *R_bg, df_error *e)
 {
-    memcpy(f->save_pos, lattice_positions(f->lat), 3 * f->nn * sizeof(double));
+    memcpy(f->save_pos, lattice_positions(f->lat), lattice_n_dof(f->lat) * sizeof(double));
     memcpy(f->save_force, f->force, f->nslots * sizeof(double));
     *keep = f->st;
     *R_bg = f->R_bg;
@@ -606,7 +619,7 @@ static int verify_solve(frac_state *f, double tol, frac_stats *keep, double *R_b
 
 static void verify_restore(frac_state *f, frac_stats *keep, double R_bg)
 {
-    memcpy(lattice_positions(f->lat), f->save_pos, 3 * f->nn * sizeof(double));
+    memcpy(lattice_positions(f->lat), f->save_pos, lattice_n_dof(f->lat) * sizeof(double));
     frac_refresh(f);
     f->R_bg = R_bg;
     keep->wall_scan = f->st.wall_scan;
@@ -701,6 +714,8 @@ static int decide_certified(frac_state *f, cascade_ctx *c, frac_decision *dec, d
     size_t s1, s2;
     global_top2(f, &m1, &s1, &m2, &s2);
     double R = frac_max_residual(f);
+    if (lattice_periodic(f->lat)) /* window solves keep the periods: their residual counts too */
+        R = max_nan(R, lattice_period_residual_now(f->lat));
     if (isnan(m1) || isnan(R))
         return df_error_set(e, DF_ENUM, "fracture: NaN spring force or node residual (numerical failure)");
     int brk = m1 > Fc;
@@ -1002,6 +1017,9 @@ static int cascade_global(frac_state *f, double tol, df_error *e)
  * fails only if that fails too). */
 static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], double tol, double gtol, df_error *e)
 {
+    const lat_stencil S = lattice_stencil(f->lat);
+    if (!lat_st_box_inside(&S, lo, hi)) /* a window across a periodic seam: solved globally (windows do not wrap) */
+        return cascade_global(f, gtol, e);
     int rc = relax_box(f, lo, hi, tol, e);
     if (rc != DF_ENUM)
         return rc;

@@ -41,6 +41,11 @@ static int spring_layer(const lattice *lat, size_t sid)
 int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e)
 {
     *out = NULL;
+    /* periodic lattices: exact, or certified (its windows across the seam solved
+     * globally); fast's tiles and error bound do not wrap yet (docs/periodic.md) */
+    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC && p->elastic.relax == RELAX_FAST)
+        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic needs elastic.relax = exact or certified "
+                                          "(fast's tiles do not wrap yet; docs/periodic.md)");
     if (strlen(dir) >= SIM_DIR_MAX)
         return df_error_set(e, DF_EINPUT, "run: output path too long");
     struct sim *s = calloc(1, sizeof *s);
@@ -83,7 +88,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
         sim_free(s);
         return rc;
     }
-    if (!(s->x_prev = malloc(3 * lattice_n_nodes(s->lat) * sizeof *s->x_prev))) {
+    if (!(s->x_prev = malloc(lattice_n_dof(s->lat) * sizeof *s->x_prev))) { /* the periods too */
         sim_free(s);
         return df_error_set(e, DF_EMEM, "run: out of memory");
     }
@@ -315,7 +320,7 @@ fail:
  * Start of the step solve: x <- 2 x_k - x_prev (once x_prev is set), x_prev <- x_k. */
 static void predict_positions(struct sim *s)
 {
-    const size_t n3 = 3 * lattice_n_nodes(s->lat);
+    const size_t n3 = lattice_n_dof(s->lat); /* positions, and the periods if periodic */
     double *x = lattice_positions(s->lat), *xp = s->x_prev;
     const int ok = s->predict_ok;
 #pragma omp parallel for schedule(static)

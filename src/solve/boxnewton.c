@@ -9,7 +9,8 @@
  * box-local single-precision vectors stored by component (lat_kernel_blocks_box):
  * its rows vectorise, and each Newton step starts from the double gradient. Falls
  * back to the nonlinear CG (relax_cg_region) when a Newton step does not reduce the
- * residual. */
+ * residual. Positions of the box only (a window keeps the periods of a periodic
+ * lattice fixed; those go to relax_cg_region: the box-local layout does not wrap). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -139,6 +140,8 @@ static int box_work(relax_solver *s, size_t len, df_error *e)
 int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
 {
     const struct lattice *L = s->L;
+    if (L->periodic) /* the box-local layout does not wrap: the CG */
+        return relax_cg_region(s, R, opt, st, e);
     double *x = L->x, *g = s->g;
     long nge = 0, it = 0, inner = 0;
     double E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
