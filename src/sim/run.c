@@ -336,7 +336,7 @@ static void predict_positions(struct sim *s)
  * x_{k+1} - d_k. */
 static void predict_record(struct sim *s)
 {
-    const size_t n3 = 3 * lattice_n_nodes(s->lat);
+    const size_t n3 = lattice_n_dof(s->lat); /* positions, and the periods if periodic */
     const double *x = lattice_positions_const(s->lat);
     double *xp = s->x_prev;
 #pragma omp parallel for schedule(static)
