@@ -56,6 +56,13 @@ expect_refusal hdf5crash "is corrupt: the HDF5 library failed reading it (signal
 # a heap overflow inside H5Aexists (attribute messages of a corrupt object header)
 cp "$(dirname "$0")/fuzz/regress/hdf5_heap_overflow_attr_exists.h5" "$T/hdf5crash/$CK"
 expect_refusal hdf5crash "is corrupt: the HDF5 library failed reading it (signal"
+# a file on which HDF5 allocates without end (gigabytes a minute, then the OOM killer;
+# fuzz_ckpt): the child reading it has an address-space bound, so it is refused in
+# seconds with a few hundred MB (the old guard: the 60 s alarm, 5 GB by then)
+cp "$(dirname "$0")/fuzz/regress/hdf5_runaway_60s.h5" "$T/hdf5crash/$CK"
+t0=$(date +%s)
+expect_refusal hdf5crash "is corrupt: the HDF5 library used more than .* MB of memory reading this .*-byte file"
+[ $(( $(date +%s) - t0 )) -lt 30 ] || die "hdf5 runaway: refused only after $(( $(date +%s) - t0 )) s"
 mk nockpt; rm "$T/nockpt/$CK"; expect_refusal nockpt "has no checkpoint"
 mk noparams; rm "$T/noparams/params.ini"; expect_refusal noparams "not a dryfrac run directory"
 mk seed; sed -i 's/^seed = 1$/seed = 2/' "$T/seed/params.ini"; expect_refusal seed "run.seed differs"

@@ -8,12 +8,15 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -441,11 +444,37 @@ int ckpt_file_read(const char *path, ckpt_data *d, df_error *e) { return ckpt_fi
 
 static int read_checked(const char *path, const df_params *expect, ckpt_data *d, df_error *e);
 
+/* The address space of this process now, in bytes (0 if unknown): /proc/self/statm. */
+static size_t vm_bytes(void)
+{
+    FILE *f = fopen("/proc/self/statm", "r");
+    unsigned long pages = 0;
+    if (!f)
+        return 0;
+    int n = fscanf(f, "%lu", &pages);
+    fclose(f);
+    long page = sysconf(_SC_PAGESIZE);
+    return n == 1 && page > 0 ? (size_t)pages * (size_t)page : 0;
+}
+
+/* The child's headroom over what it has at the fork: dryfrac's arrays are each checked
+ * against the file's size, HDF5's caches are a few MB; a valid checkpoint of any size
+ * reads in far less than this. */
+static size_t ckpt_read_headroom(size_t fsize)
+{
+    size_t room = (size_t)256 << 20;
+    return fsize < (SIZE_MAX - room) / 4 ? room + 4 * fsize : SIZE_MAX;
+}
+
 /* The HDF5 library itself can crash on a corrupt file (1.10.8: a SEGV in
- * H5F__accum_read under H5Lexists, found by tests/fuzz/fuzz_ckpt.c). A corrupt
- * checkpoint must be bad input, never a crash or a hang: the file is first read by
- * a child process (for at most a minute), and only if that ends normally does this
- * process read it (the same bytes, the same deterministic path). */
+ * H5F__accum_read under H5Lexists, found by tests/fuzz/fuzz_ckpt.c), and on others it
+ * allocates without end (gigabytes a minute until the OOM killer). A corrupt
+ * checkpoint must be bad input, never a crash, a hang or the machine's memory: the
+ * file is first read by a child process, with an address-space bound (ulimit -v:
+ * what it has plus ckpt_read_headroom) and for at most a minute. A child that fails
+ * hands its error back through a pipe (no second read here: this process has no
+ * bound); only if it succeeds does this process read the file (the same bytes, the
+ * same deterministic path, within the memory the child needed). */
 int ckpt_file_read_expect(const char *path, const df_params *expect, ckpt_data *d, df_error *e)
 {
     ckpt_data_init(d);
@@ -454,29 +483,84 @@ int ckpt_file_read_expect(const char *path, const df_params *expect, ckpt_data *
     const char *nf = getenv("DRYFRAC_CKPT_NO_FORK");
     if (nf && *nf == '1')
         return read_checked(path, expect, d, e);
+    struct stat st;
+    const size_t fsize = stat(path, &st) == 0 ? (size_t)st.st_size : 0;
+    const size_t vm0 = vm_bytes(), room = ckpt_read_headroom(fsize);
+    int fd[2];
+    if (pipe(fd))
+        return read_checked(path, expect, d, e); /* no pipe: read it here, unguarded */
     fflush(NULL); /* nothing buffered is written twice */
     pid_t pid = fork();
     if (pid == 0) {
+        close(fd[0]);
         ckpt_data c;
         df_error sub;
+        df_error_clear(&sub);
         /* and it can run away (one corrupt file: minutes of allocations, then the OOM
          * killer): a checkpoint reads in well under a second, give the child a minute */
         alarm(60);
+        struct rlimit rl;
+        int bounded = 0;
+        if (vm0 && room < SIZE_MAX - vm0 && getrlimit(RLIMIT_AS, &rl) == 0 &&
+            (rl.rlim_cur == RLIM_INFINITY || rl.rlim_cur > vm0 + room)) {
+            rl.rlim_cur = (rlim_t)(vm0 + room);
+            bounded = setrlimit(RLIMIT_AS, &rl) == 0;
+        }
         int rc = read_checked(path, expect, &c, &sub);
         if (!rc)
             ckpt_data_free(&c);
-        _exit(rc == DF_OK || rc == DF_EINPUT || rc == DF_EMEM ? rc : DF_EINPUT);
+        else if (rc != DF_EINPUT && rc != DF_EMEM)
+            rc = DF_EINPUT;
+        /* a failure near the bound: the library was refused memory, whatever it then said */
+        if (rc && bounded) {
+            size_t peak = 0;
+            FILE *f = fopen("/proc/self/status", "r");
+            char line[256];
+            while (f && fgets(line, sizeof line, f))
+                if (!strncmp(line, "VmPeak:", 7))
+                    peak = (size_t)strtoull(line + 7, NULL, 10) << 10;
+            if (f)
+                fclose(f);
+            if (peak + ((size_t)64 << 20) >= vm0 + room)
+                rc = df_error_set(&sub, DF_EINPUT,
+                                  "checkpoint '%s' is corrupt: the HDF5 library used more than %zu MB of memory "
+                                  "reading this %zu-byte file",
+                                  path, room >> 20, fsize);
+        }
+        sub.code = rc;
+        ssize_t w = write(fd[1], &sub, sizeof sub);
+        _exit(w == (ssize_t)sizeof sub ? 0 : 1);
     }
-    if (pid > 0) {
-        int st = 0;
-        while (waitpid(pid, &st, 0) < 0 && errno == EINTR)
-            ;
-        if (WIFSIGNALED(st) || (WIFEXITED(st) && WEXITSTATUS(st) != DF_OK && WEXITSTATUS(st) != DF_EINPUT &&
-                                WEXITSTATUS(st) != DF_EMEM))
-            return df_error_set(e, DF_EINPUT, "checkpoint '%s' is corrupt: the HDF5 library failed reading it (%s %d)",
-                                path, WIFSIGNALED(st) ? "signal" : "exit status",
-                                WIFSIGNALED(st) ? WTERMSIG(st) : WEXITSTATUS(st));
-    } /* fork failed: read it here, unguarded */
+    close(fd[1]);
+    if (pid < 0) {
+        close(fd[0]);
+        return read_checked(path, expect, d, e); /* fork failed: read it here, unguarded */
+    }
+    df_error res;
+    size_t got = 0;
+    while (got < sizeof res) {
+        ssize_t r = read(fd[0], (char *)&res + got, sizeof res - got);
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r <= 0)
+            break;
+        got += (size_t)r;
+    }
+    close(fd[0]);
+    int st2 = 0;
+    while (waitpid(pid, &st2, 0) < 0 && errno == EINTR)
+        ;
+    if (WIFSIGNALED(st2) && WTERMSIG(st2) == SIGALRM)
+        return df_error_set(e, DF_EINPUT, "checkpoint '%s' is corrupt: the HDF5 library did not finish reading it in 60 s",
+                            path);
+    if (!WIFEXITED(st2) || WEXITSTATUS(st2) != 0 || got != sizeof res)
+        return df_error_set(e, DF_EINPUT, "checkpoint '%s' is corrupt: the HDF5 library failed reading it (%s %d)",
+                            path, WIFSIGNALED(st2) ? "signal" : "exit status",
+                            WIFSIGNALED(st2) ? WTERMSIG(st2) : WEXITSTATUS(st2));
+    if (res.code != DF_OK) {
+        res.msg[sizeof res.msg - 1] = '\0';
+        return df_error_set(e, res.code == DF_EMEM ? DF_EMEM : DF_EINPUT, "%s", res.msg);
+    }
     return read_checked(path, expect, d, e);
 }
 
