@@ -63,6 +63,15 @@ cp "$(dirname "$0")/fuzz/regress/hdf5_runaway_60s.h5" "$T/hdf5crash/$CK"
 t0=$(date +%s)
 expect_refusal hdf5crash "is corrupt: the HDF5 library used more than .* MB of memory reading this .*-byte file"
 [ $(( $(date +%s) - t0 )) -lt 30 ] || die "hdf5 runaway: refused only after $(( $(date +%s) - t0 )) s"
+# every file of tests/fuzz/regress/ (one per kind of HDF5 fault fuzz_ckpt found: SEGVs and
+# heap overflows decoding attribute messages under H5Aexists, mallocs of GBs in H5C_protect
+# at H5Fopen and H5Gopen, a runaway; bench/RESULTS.md "Fuzzing"): bad input, in seconds
+for r in "$(dirname "$0")"/fuzz/regress/*.h5; do
+    cp "$r" "$T/hdf5crash/$CK"
+    t0=$(date +%s)
+    expect_refusal hdf5crash "checkpoint"
+    [ $(( $(date +%s) - t0 )) -lt 30 ] || die "$(basename "$r"): refused only after $(( $(date +%s) - t0 )) s"
+done
 mk nockpt; rm "$T/nockpt/$CK"; expect_refusal nockpt "has no checkpoint"
 mk noparams; rm "$T/noparams/params.ini"; expect_refusal noparams "not a dryfrac run directory"
 mk seed; sed -i 's/^seed = 1$/seed = 2/' "$T/seed/params.ini"; expect_refusal seed "run.seed differs"
