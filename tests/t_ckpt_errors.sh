@@ -52,21 +52,29 @@ mk text; cp "$T/base/params.ini" "$T/text/$CK"; expect_refusal text "not an HDF5
 # (the 2x2x2 run directory the fuzz targets use, with that file as its checkpoint)
 mkdir "$T/hdf5crash" && cp "$(dirname "$0")"/fuzz/data/run2/*.tsv "$(dirname "$0")/fuzz/data/run2/params.ini" "$T/hdf5crash/" &&
     cp "$(dirname "$0")/fuzz/regress/hdf5_segv_accum_read.h5" "$T/hdf5crash/$CK"
-expect_refusal hdf5crash "is corrupt: the HDF5 library failed reading it (signal 11)"
+# (an ASan build, make sanitize: ASan ends the child with exit status 1 instead of the
+# signal, and its allocator maps inside the space it reserved at the start, so the
+# address-space bound does not stop a runaway: those files are left out there)
+asan=0
+ldd "$DRYFRAC" 2>/dev/null | grep -q libasan && asan=1
+if [ $asan -eq 1 ]; then sig="exit status 1"; else sig="signal 11"; fi
+expect_refusal hdf5crash "is corrupt: the HDF5 library failed reading it ($sig)"
 # a heap overflow inside H5Aexists (attribute messages of a corrupt object header)
 cp "$(dirname "$0")/fuzz/regress/hdf5_heap_overflow_attr_exists.h5" "$T/hdf5crash/$CK"
-expect_refusal hdf5crash "is corrupt: the HDF5 library failed reading it (signal"
+expect_refusal hdf5crash "is corrupt: the HDF5 library failed reading it ($sig"
 # a file on which HDF5 allocates without end (gigabytes a minute, then the OOM killer;
 # fuzz_ckpt): the child reading it has an address-space bound, so it is refused in
 # seconds with a few hundred MB (the old guard: the 60 s alarm, 5 GB by then)
 cp "$(dirname "$0")/fuzz/regress/hdf5_runaway_60s.h5" "$T/hdf5crash/$CK"
 t0=$(date +%s)
-expect_refusal hdf5crash "is corrupt: the HDF5 library used more than .* MB of memory reading this .*-byte file"
+[ $asan -eq 1 ] ||
+    expect_refusal hdf5crash "is corrupt: the HDF5 library used more than .* MB of memory reading this .*-byte file"
 [ $(( $(date +%s) - t0 )) -lt 30 ] || die "hdf5 runaway: refused only after $(( $(date +%s) - t0 )) s"
 # every file of tests/fuzz/regress/ (one per kind of HDF5 fault fuzz_ckpt found: SEGVs and
 # heap overflows decoding attribute messages under H5Aexists, mallocs of GBs in H5C_protect
 # at H5Fopen and H5Gopen, a runaway; bench/RESULTS.md "Fuzzing"): bad input, in seconds
 for r in "$(dirname "$0")"/fuzz/regress/*.h5; do
+    [ $asan -eq 1 ] && case $r in *runaway*) continue ;; esac
     cp "$r" "$T/hdf5crash/$CK"
     t0=$(date +%s)
     expect_refusal hdf5crash "checkpoint"

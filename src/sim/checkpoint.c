@@ -493,6 +493,13 @@ int ckpt_file_read_expect(const char *path, const df_params *expect, ckpt_data *
     pid_t pid = fork();
     if (pid == 0) {
         close(fd[0]);
+        /* what the library or the C library print while failing (glibc's "malloc():
+         * corrupted ..." before its abort) is not dryfrac's one line: the signal is */
+        int null = open("/dev/null", O_WRONLY);
+        if (null >= 0) {
+            dup2(null, STDERR_FILENO);
+            close(null);
+        }
         ckpt_data c;
         df_error sub;
         df_error_clear(&sub);
