@@ -502,7 +502,7 @@ int ckpt_file_read_expect(const char *path, const df_params *expect, ckpt_data *
         }
         ckpt_data c;
         df_error sub;
-        df_error_clear(&sub);
+        memset(&sub, 0, sizeof sub); /* all of it goes through the pipe */
         /* and it can run away (one corrupt file: minutes of allocations, then the OOM
          * killer): a checkpoint reads in well under a second, give the child a minute */
         alarm(60);
