@@ -43,4 +43,20 @@ static inline void fixture_sigmoid_theta(lattice *L, double centre)
     lattice_set_theta(L, th, 0.5, 0.2);
 }
 
+/* every node at R + eps R (a homogeneous displacement gradient eps, lattice units) */
+static inline void fixture_strain(lattice *L, const double eps[3][3])
+{
+    int sx, sy, sz;
+    lattice_dims(L, &sx, &sy, &sz);
+    double *x = lattice_positions(L);
+    for (int Z = 0; Z < sz; Z++)
+        for (int Y = 0; Y < sy; Y++)
+            for (int X = 0; X < sx; X++) {
+                double R[3] = {X, Y, Z};
+                double *r = x + 3 * lattice_node(L, X, Y, Z);
+                for (int i = 0; i < 3; i++)
+                    r[i] = R[i] + eps[i][0] * R[0] + eps[i][1] * R[1] + eps[i][2] * R[2];
+            }
+}
+
 #endif

@@ -24,17 +24,7 @@ static lattice *make(int n, double k1, double k2)
 /* energy density W at interior node (2,2,2) for displacement gradient eps (symmetric) */
 static double density(lattice *L, const double eps[3][3])
 {
-    int sx, sy, sz;
-    lattice_dims(L, &sx, &sy, &sz);
-    double *x = lattice_positions(L);
-    for (int Z = 0; Z < sz; Z++)
-        for (int Y = 0; Y < sy; Y++)
-            for (int X = 0; X < sx; X++) {
-                double R[3] = {X, Y, Z};
-                double *r = x + 3 * lattice_node(L, X, Y, Z);
-                for (int i = 0; i < 3; i++)
-                    r[i] = R[i] + eps[i][0] * R[0] + eps[i][1] * R[1] + eps[i][2] * R[2];
-            }
+    fixture_strain(L, eps);
     double *En = malloc(sizeof(double) * lattice_n_nodes(L));
     lattice_node_energy(L, En);
     double W = En[lattice_node(L, 2, 2, 2)];
