@@ -47,6 +47,16 @@ wait_lines() {
     while [ "$(cat "$1/depth_stats.tsv" 2>/dev/null | wc -l)" -le "$2" ] && [ $i -lt 2000 ]; do sleep 0.01; i=$((i+1)); done
 }
 
+# a run stopped by SIGTERM after ~3 simulated hours: the first leg of a chunked resume
+first_leg() {
+    fd=$1; shift
+    $DRYFRAC run "$@" -o "$fd" 2>"$fd.err" & pid=$!
+    wait_lines "$fd" 30
+    kill -TERM $pid; wait $pid
+}
+# one scalar dataset of dir's checkpoint
+ckpt_value() { h5dump -d "$2" "$1/checkpoint.h5" | sed -n 's/.*(0): //p'; }
+
 # reference: one uninterrupted run
 $DRYFRAC run $P -o "$T/ref" 2>"$T/ref.err" || { cat "$T/ref.err"; echo "FAIL: reference run"; exit 1; }
 nref=$(wc -l < "$T/ref/cracks.tsv")
@@ -155,11 +165,9 @@ same_run "$T/ref" "$T/fin" "resume of a finished run"
 # 5b. --until: stop at a simulated time (exit 0, checkpoint at that time, run not
 #     finished), continue in two more chunks; equals the uninterrupted run
 d="$T/until"
-$DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
-wait_lines "$d" 30
-kill -TERM $pid; wait $pid
+first_leg "$d" $P
 # the first leg ends wherever the SIGTERM caught it: the chunks are set from there
-t0=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+t0=$(ckpt_value "$d" /state/t_h)
 # (a third and two thirds of the steps left, dt = 0.5 h: however far the SIGTERM let it run)
 u1=$(awk -v t="$t0" 'BEGIN { k = int((30 - t) / 0.5 + 0.5); print t + 0.5 * int(k / 3) }')
 u2=$(awk -v t="$t0" 'BEGIN { k = int((30 - t) / 0.5 + 0.5); print t + 0.5 * int(2 * k / 3) }')
@@ -171,7 +179,7 @@ $DRYFRAC resume "$d" --until "$u1" > "$d.out1" 2>&1; rc=$?
 # the leg's counters so far (for benchmarks of a stretch) say how far the run is
 awk -F'\t' -v u="$u1" '$1 == "t_h" { ok = ($2 == u) } END { exit !ok }' "$d/run_stats_so_far.tsv" ||
     die "--until $u1: run_stats_so_far.tsv missing or not at t = $u1"
-t=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+t=$(ckpt_value "$d" /state/t_h)
 awk -v t="$t" -v u="$u1" 'BEGIN { exit !(t == u) }' || die "--until $u1: checkpoint at t = '$t'"
 $DRYFRAC resume "$d" --until "$u2" > /dev/null 2>&1 || die "--until $u2 failed"
 $DRYFRAC resume "$d" > /dev/null 2>&1 || die "final resume after --until failed"
@@ -227,15 +235,13 @@ done
 # and legs ending between rebuilds (--until: deterministic), the second with 2 threads:
 # each resume restores the multigrid from the checkpointed geometry of its last rebuild
 d="$T/pcuntil"
-$DRYFRAC run $PC -o "$d" 2>"$d.err" & pid=$!
-wait_lines "$d" 30
-kill -TERM $pid; wait $pid
-t0=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+first_leg "$d" $PC
+t0=$(ckpt_value "$d" /state/t_h)
 ts=$(awk -v s="$sw" 'BEGIN { print 0.5 * s }')
 awk -v t="$t0" -v s="$ts" 'BEGIN { exit !(t < s) }' || die "precond=current --until: the first leg ran to t = $t0 h, past the switch"
 u1=$(awk -v s="$sw" 'BEGIN { print 0.5 * (s + 4) }'); u2=$(awk -v s="$sw" 'BEGIN { print 0.5 * (s + 8) }')
 $DRYFRAC resume "$d" --until "$u1" > /dev/null 2>&1 || die "precond=current --until $u1 failed"
-rs=$(h5dump -d /counters/precond_reb_step "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+rs=$(ckpt_value "$d" /counters/precond_reb_step)
 [ -n "$rs" ] && [ "$rs" -ge 0 ] && [ "$rs" -lt $((sw + 8)) ] || die "precond=current --until $u1: last rebuild at step '$rs'"
 h5dump -d /arrays/precond_positions "$d/checkpoint.h5" > /dev/null 2>&1 || die "precond=current --until $u1: no multigrid geometry in the checkpoint"
 sed -i 's/^threads = 1/threads = 2/' "$d/params.ini"
