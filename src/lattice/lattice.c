@@ -596,6 +596,16 @@ size_t lat_box_len(const int lo[3], const int hi[3])
     return (size_t)(hi[0] - lo[0] + 3) * (size_t)(hi[1] - lo[1] + 3) * (size_t)(hi[2] - lo[2] + 3);
 }
 
+static void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+                          float *restrict z0, float *restrict z1, float *restrict z2, const float *restrict u0,
+                          const float *restrict u1, const float *restrict u2, long off, const float *restrict g0,
+                          const float *restrict g1, const float *restrict g2, const float *restrict g3,
+                          const uint8_t *restrict al);
+static void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+                    const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
+                    const float *restrict g0, const float *restrict g1, const float *restrict g2,
+                    const float *restrict g3, const uint8_t *restrict al);
+
 void lat_kernel_blocks_box(const lattice *L, const float *G, const float *u, float *y, const int lo[3],
                            const int hi[3])
 {
@@ -603,7 +613,6 @@ void lat_kernel_blocks_box(const lattice *L, const float *G, const float *u, flo
     const long bx = hi[0] - lo[0] + 3, by = hi[1] - lo[1] + 3; /* strides of lat_box_index */
     const float *ux = u, *uy = u + len, *uz = u + 2 * len;
     float *yx = y, *yy = y + len, *yz = y + 2 * len;
-    float fx[LAT_MAXROW], fy[LAT_MAXROW], fz[LAT_MAXROW];
     memset(y, 0, 3 * len * sizeof *y);
     for (int d = 0; d < LAT_NDIR; d++) {
         int r0[3], r1[3];
@@ -618,48 +627,15 @@ void lat_kernel_blocks_box(const lattice *L, const float *G, const float *u, flo
                 const size_t i0 = lattice_node(L, r0[0], Y, Z);
                 const size_t l0 = lat_box_index(lo, hi, r0[0], Y, Z);
                 const float *g0 = G + (LAT_HB * (size_t)d) * n + i0, *g1 = g0 + n, *g2 = g1 + n, *g3 = g2 + n;
-                const uint8_t *br = L->broken + (size_t)d * n + i0;
-                const float *axi = ux + l0, *ayi = uy + l0, *azi = uz + l0;
-                const float *axj = axi + loff, *ayj = ayi + loff, *azj = azi + loff;
-                if (loff >= m || -loff >= m) { /* far row apart from the row: one pass */
-                    float *restrict bxi = yx + l0, *restrict byi = yy + l0, *restrict bzi = yz + l0;
-                    float *restrict bxj = bxi + loff, *restrict byj = byi + loff, *restrict bzj = bzi + loff;
-                    for (int t = 0; t < m; t++) {
-                        float vx = axj[t] - axi[t], vy = ayj[t] - ayi[t], vz = azj[t] - azi[t];
-                        float msk = (float)(1 - br[t]);
-                        float c1 = msk * g0[t], wx = g1[t], wy = g2[t], wz = g3[t];
-                        float wu = msk * (wx * vx + wy * vy + wz * vz);
-                        float f0 = c1 * vx + wu * wx, f1 = c1 * vy + wu * wy, f2 = c1 * vz + wu * wz;
-                        bxi[t] -= f0;
-                        byi[t] -= f1;
-                        bzi[t] -= f2;
-                        bxj[t] += f0;
-                        byj[t] += f1;
-                        bzj[t] += f2;
-                    }
-                    continue;
-                }
-                for (int t = 0; t < m; t++) {
-                    float vx = axj[t] - axi[t], vy = ayj[t] - ayi[t], vz = azj[t] - azi[t];
-                    float msk = (float)(1 - br[t]);
-                    float c1 = msk * g0[t], wx = g1[t], wy = g2[t], wz = g3[t];
-                    float wu = msk * (wx * vx + wy * vy + wz * vz);
-                    fx[t] = c1 * vx + wu * wx;
-                    fy[t] = c1 * vy + wu * wy;
-                    fz[t] = c1 * vz + wu * wz;
-                }
+                const uint8_t *al = L->alive + (size_t)d * n + i0;
                 float *bxi = yx + l0, *byi = yy + l0, *bzi = yz + l0;
-                for (int t = 0; t < m; t++) {
-                    bxi[t] -= fx[t];
-                    byi[t] -= fy[t];
-                    bzi[t] -= fz[t];
-                }
-                float *bxj = bxi + loff, *byj = byi + loff, *bzj = bzi + loff;
-                for (int t = 0; t < m; t++) {
-                    bxj[t] += fx[t];
-                    byj[t] += fy[t];
-                    bzj[t] += fz[t];
-                }
+                /* sgn -1: y_i -= f, y_j += f; the same bits as evaluating f and
+                 * subtracting (negation is exact) */
+                if (loff >= m || -loff >= m) /* far row apart from the row: one pass */
+                    blk_row_apart(m, -1.0f, bxi, byi, bzi, bxi + loff, byi + loff, bzi + loff, ux + l0, uy + l0,
+                                  uz + l0, loff, g0, g1, g2, g3, al);
+                else
+                    blk_row(m, -1.0f, bxi, byi, bzi, ux + l0, uy + l0, uz + l0, loff, g0, g1, g2, g3, al);
             }
     }
 }

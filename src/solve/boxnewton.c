@@ -166,8 +166,12 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
             res = cst.max_residual;
             break;
         }
-        /* the forcing term of newton.c: quadratic convergence, floor half the tolerance */
-        const double inner_tol = fmax(0.5 * opt->tol_force, fmin(0.1, res) * res);
+        /* the linear system to half the tolerance at once: a window is a small
+         * perturbation (strains ~1e-3), so the Newton step's nonlinear remainder is far
+         * below it and one step nearly always suffices (newton.c's forcing term
+         * min(0.1, res) res made two CG runs of a post-break window, the second
+         * restarted from scratch: 7 % more window time on the 50^3 onset stretch) */
+        const double inner_tol = 0.5 * opt->tol_force;
         memset(p, 0, 3 * b.len * sizeof *p); /* ghosts: the fixed nodes */
         memset(dx, 0, 3 * b.len * sizeof *dx);
         box_gather_neg(L, R, &b, g, r); /* r = -g, dx = 0, p = r */
