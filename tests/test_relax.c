@@ -111,12 +111,15 @@ int main(void)
             double *v = calloc(n3, sizeof *v), *y = calloc(n3, sizeof *y);
             size_t len = lat_box_len(lo, hi);
             float *u = calloc(3 * len, sizeof *u), *yb = calloc(3 * len, sizeof *yb);
-            CHECK(G && v && y && u && yb, "out of memory");
-            if (G && v && y && u && yb) {
+            float *Gb = malloc(lat_box_block_floats(lo, hi) * sizeof *Gb);
+            float *tmp = malloc(lat_box_tmp_floats(lo, hi) * sizeof *tmp);
+            CHECK(G && v && y && u && yb && Gb && tmp, "out of memory");
+            if (G && v && y && u && yb && Gb && tmp) {
                 /* two broken springs in the box: the products must both mask them */
                 lattice_break(L, lattice_spring_id(L, (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2, 0));
                 lattice_break(L, lattice_spring_id(L, lo[0], lo[1], lo[2], 4));
                 lattice_hess_blocks_box(L, x, G, lo, hi);
+                lattice_hess_blocks_boxlocal(L, x, Gb, lo, hi);
                 for (int Z = lo[2]; Z <= hi[2]; Z++)
                     for (int Y = lo[1]; Y <= hi[1]; Y++)
                         for (int X = lo[0]; X <= hi[0]; X++) {
@@ -129,7 +132,7 @@ int main(void)
                             }
                         }
                 lat_kernel_blocks(L, G, v, y, lo, hi);
-                lat_kernel_blocks_box(L, G, u, yb, lo, hi);
+                lat_kernel_blocks_box(L, Gb, u, yb, tmp, lo, hi);
                 double dmax = 0, ymax = 0;
                 for (int Z = lo[2]; Z <= hi[2]; Z++)
                     for (int Y = lo[1]; Y <= hi[1]; Y++)
@@ -146,6 +149,8 @@ int main(void)
                 printf("box product by component (float) against interleaved (double): %.3g of %.3g\n", dmax, ymax);
             }
             free(G);
+            free(Gb);
+            free(tmp);
             free(v);
             free(y);
             free(u);

@@ -596,23 +596,79 @@ size_t lat_box_len(const int lo[3], const int hi[3])
     return (size_t)(hi[0] - lo[0] + 3) * (size_t)(hi[1] - lo[1] + 3) * (size_t)(hi[2] - lo[2] + 3);
 }
 
-static void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+static __attribute__((noinline)) void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                           float *restrict z0, float *restrict z1, float *restrict z2, const float *restrict u0,
                           const float *restrict u1, const float *restrict u2, long off, const float *restrict g0,
                           const float *restrict g1, const float *restrict g2, const float *restrict g3,
                           const uint8_t *restrict al);
-static void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                     const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
                     const float *restrict g0, const float *restrict g1, const float *restrict g2,
                     const float *restrict g3, const uint8_t *restrict al);
 
-void lat_kernel_blocks_box(const lattice *L, const float *G, const float *u, float *y, const int lo[3],
+/* The springs of direction d of the padded plane run at box index l0 (n_run slots,
+ * whole rows with the ghost columns between them, whose blocks are zero): f =
+ * c1 d + (w.d) w, d = u_j - u_i, taken from y_i and added to y_j. When the far run
+ * overlaps the run (the in-plane directions) the forces go through t first. */
+static __attribute__((noinline)) void box_run(long n_run, long loff, const float *restrict g0,
+                                              const float *restrict g1, const float *restrict g2,
+                                              const float *restrict g3, const float *restrict u0,
+                                              const float *restrict u1, const float *restrict u2, float *restrict t0,
+                                              float *restrict t1, float *restrict t2)
+{
+    for (long l = 0; l < n_run; l++) {
+        const float d0 = u0[l + loff] - u0[l], d1 = u1[l + loff] - u1[l], d2 = u2[l + loff] - u2[l];
+        const float c1 = g0[l], wd = g1[l] * d0 + g2[l] * d1 + g3[l] * d2;
+        t0[l] = c1 * d0 + wd * g1[l];
+        t1[l] = c1 * d1 + wd * g2[l];
+        t2[l] = c1 * d2 + wd * g3[l];
+    }
+}
+
+static __attribute__((noinline)) void box_run_apart(long n_run, long loff, const float *restrict g0,
+                                                    const float *restrict g1, const float *restrict g2,
+                                                    const float *restrict g3, const float *restrict u0,
+                                                    const float *restrict u1, const float *restrict u2,
+                                                    float *restrict y0, float *restrict y1, float *restrict y2,
+                                                    float *restrict z0, float *restrict z1, float *restrict z2)
+{
+    for (long l = 0; l < n_run; l++) {
+        const float d0 = u0[l + loff] - u0[l], d1 = u1[l + loff] - u1[l], d2 = u2[l + loff] - u2[l];
+        const float c1 = g0[l], wd = g1[l] * d0 + g2[l] * d1 + g3[l] * d2;
+        const float f0 = c1 * d0 + wd * g1[l], f1 = c1 * d1 + wd * g2[l], f2 = c1 * d2 + wd * g3[l];
+        y0[l] -= f0;
+        y1[l] -= f1;
+        y2[l] -= f2;
+        z0[l] += f0;
+        z1[l] += f1;
+        z2[l] += f2;
+    }
+}
+
+static __attribute__((noinline)) void box_acc(long n_run, float sgn, const float *restrict t0, const float *restrict t1,
+                                              const float *restrict t2, float *restrict y0, float *restrict y1,
+                                              float *restrict y2)
+{
+    for (long l = 0; l < n_run; l++) {
+        y0[l] += sgn * t0[l];
+        y1[l] += sgn * t1[l];
+        y2[l] += sgn * t2[l];
+    }
+}
+
+size_t lat_box_block_floats(const int lo[3], const int hi[3]) { return LAT_HB * (size_t)LAT_NDIR * lat_box_len(lo, hi); }
+
+size_t lat_box_tmp_floats(const int lo[3], const int hi[3])
+{
+    return 3 * (size_t)(hi[0] - lo[0] + 3) * (size_t)(hi[1] - lo[1] + 3);
+}
+
+void lat_kernel_blocks_box(const lattice *L, const float *Gb, const float *u, float *y, float *tmp, const int lo[3],
                            const int hi[3])
 {
-    const size_t n = L->n, len = lat_box_len(lo, hi);
+    const size_t len = lat_box_len(lo, hi);
     const long bx = hi[0] - lo[0] + 3, by = hi[1] - lo[1] + 3; /* strides of lat_box_index */
-    const float *ux = u, *uy = u + len, *uz = u + 2 * len;
-    float *yx = y, *yy = y + len, *yz = y + 2 * len;
+    const long plane = bx * by;
     memset(y, 0, 3 * len * sizeof *y);
     for (int d = 0; d < LAT_NDIR; d++) {
         int r0[3], r1[3];
@@ -621,22 +677,23 @@ void lat_kernel_blocks_box(const lattice *L, const float *G, const float *u, flo
             continue;
         const int *o = LAT_DIR[d];
         const long loff = o[0] + bx * (o[1] + by * o[2]);
-        const int m = r1[0] - r0[0] + 1;
-        for (int Z = r0[2]; Z <= r1[2]; Z++)
-            for (int Y = r0[1]; Y <= r1[1]; Y++) {
-                const size_t i0 = lattice_node(L, r0[0], Y, Z);
-                const size_t l0 = lat_box_index(lo, hi, r0[0], Y, Z);
-                const float *g0 = G + (LAT_HB * (size_t)d) * n + i0, *g1 = g0 + n, *g2 = g1 + n, *g3 = g2 + n;
-                const uint8_t *al = L->alive + (size_t)d * n + i0;
-                float *bxi = yx + l0, *byi = yy + l0, *bzi = yz + l0;
-                /* sgn -1: y_i -= f, y_j += f; the same bits as evaluating f and
-                 * subtracting (negation is exact) */
-                if (loff >= m || -loff >= m) /* far row apart from the row: one pass */
-                    blk_row_apart(m, -1.0f, bxi, byi, bzi, bxi + loff, byi + loff, bzi + loff, ux + l0, uy + l0,
-                                  uz + l0, loff, g0, g1, g2, g3, al);
-                else
-                    blk_row(m, -1.0f, bxi, byi, bzi, ux + l0, uy + l0, uz + l0, loff, g0, g1, g2, g3, al);
+        /* one run per plane: from the first slot of row r0[1] to the last of row r1[1] */
+        const long n_run = (long)(r1[1] - r0[1]) * bx + (r1[0] - r0[0] + 1);
+        const float *g = Gb + (LAT_HB * (size_t)d) * len;
+        for (int Z = r0[2]; Z <= r1[2]; Z++) {
+            const size_t l0 = lat_box_index(lo, hi, r0[0], r0[1], Z);
+            const float *g0 = g + l0, *g1 = g0 + len, *g2 = g1 + len, *g3 = g2 + len;
+            const float *u0 = u + l0, *u1 = u0 + len, *u2 = u1 + len;
+            float *y0 = y + l0, *y1 = y0 + len, *y2 = y1 + len;
+            if (loff >= n_run || -loff >= n_run) {
+                box_run_apart(n_run, loff, g0, g1, g2, g3, u0, u1, u2, y0, y1, y2, y0 + loff, y1 + loff, y2 + loff);
+            } else {
+                float *t0 = tmp, *t1 = tmp + plane, *t2 = tmp + 2 * plane;
+                box_run(n_run, loff, g0, g1, g2, g3, u0, u1, u2, t0, t1, t2);
+                box_acc(n_run, -1.0f, t0, t1, t2, y0, y1, y2);
+                box_acc(n_run, 1.0f, t0, t1, t2, y0 + loff, y1 + loff, y2 + loff);
             }
+        }
     }
 }
 
@@ -733,11 +790,44 @@ void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const 
     }
 }
 
+void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, const int lo[3], const int hi[3])
+{
+    const size_t n = L->n, len = lat_box_len(lo, hi);
+    const float gnf = L->exact_hessian ? 0.0f : 1.0f;
+    memset(Gb, 0, lat_box_block_floats(lo, hi) * sizeof *Gb);
+    for (int d = 0; d < LAT_NDIR; d++) {
+        int r0[3], r1[3];
+        box_dir_range(L, d, lo, hi, r0, r1);
+        if (r0[0] > r1[0] || r0[1] > r1[1] || r0[2] > r1[2])
+            continue;
+        const int m = r1[0] - r0[0] + 1;
+        const float kf = (float)L->k[d];
+        for (int Z = r0[2]; Z <= r1[2]; Z++) {
+            const float af = (float)L->rest[d * L->sz + Z];
+            for (int Y = r0[1]; Y <= r1[1]; Y++) {
+                const size_t i0 = lattice_node(L, r0[0], Y, Z), l0 = lat_box_index(lo, hi, r0[0], Y, Z);
+                float *restrict g0 = Gb + (LAT_HB * (size_t)d) * len + l0, *restrict g1 = g0 + len,
+                                *restrict g2 = g1 + len, *restrict g3 = g2 + len;
+                hess_block_loop(x + 3 * i0, x + 3 * (size_t)((long)i0 + L->off[d]), m, kf, af, gnf, 0, 0.0, 0.0, g0,
+                                g1, g2, g3);
+                const uint8_t *al = L->alive + (size_t)d * n + i0;
+                for (int t = 0; t < m; t++) {
+                    const float a = (float)al[t];
+                    g0[t] *= a;
+                    g1[t] *= a;
+                    g2[t] *= a;
+                    g3[t] *= a;
+                }
+            }
+        }
+    }
+}
+
 /* One row of m springs of one direction (start nodes i, far ends i + off): f =
  * msk (c1 d + (w.d) w), d = u_j - u_i, added to y_i and taken from y_j. The far
  * row [off, off + m) does not overlap the row (|off| >= m: every direction but
  * +X): one pass. */
-static void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+static __attribute__((noinline)) void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                           float *restrict z0, float *restrict z1, float *restrict z2, const float *restrict u0,
                           const float *restrict u1, const float *restrict u2, long off, const float *restrict g0,
                           const float *restrict g1, const float *restrict g2, const float *restrict g3,
@@ -758,7 +848,7 @@ static void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict 
 }
 
 /* The same for +X (the far end is the next node of the row): three passes. */
-static void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
+static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                     const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
                     const float *restrict g0, const float *restrict g1, const float *restrict g2,
                     const float *restrict g3, const uint8_t *restrict al)

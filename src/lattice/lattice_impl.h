@@ -84,14 +84,22 @@ static inline size_t lat_box_index(const int lo[3], const int hi[3], int X, int 
     return (size_t)(X - lo[0] + 1) +
            (size_t)(hi[0] - lo[0] + 3) * ((size_t)(Y - lo[1] + 1) + (size_t)(hi[1] - lo[1] + 3) * (size_t)(Z - lo[2] + 1));
 }
-/* y = B u on the box nodes with the blocks G of lattice_hess_blocks(_box), single
- * precision throughout (the inner CG of a window Newton step): unit-stride rows that
- * vectorise, unlike the interleaved layout of lat_kernel_blocks (a variant with the
- * blocks gathered into the box layout and one loop over the padded box per direction
- * was slower: bench/RESULTS.md, 2026-12-18). Ghost entries of y are written and
- * meaningless. Serial; the same bits at any thread count. */
-void lat_kernel_blocks_box(const struct lattice *L, const float *G, const float *u, float *y, const int lo[3],
-                           const int hi[3]);
+/* The window Hessian's blocks in the box-local layout, broken springs zeroed:
+ * Gb[(LAT_HB d + c) len + l] for the spring of direction d from box index l, zero
+ * for every slot lat_kernel does not visit for the box (ghost columns included).
+ * Free lattices only. lat_box_block_floats floats. */
+size_t lat_box_block_floats(const int lo[3], const int hi[3]);
+void lattice_hess_blocks_boxlocal(const struct lattice *L, const double *x, float *Gb, const int lo[3], const int hi[3]);
+/* y = B u on the box nodes with the blocks Gb of lattice_hess_blocks_boxlocal, single
+ * precision throughout (the inner CG of a window Newton step). One loop per plane
+ * and direction over whole padded rows (the ghost columns between them have zero
+ * blocks): long unit-stride loops that vectorise, where a window's rows of 13-17
+ * nodes left most of the work to the scalar remainder. tmp: lat_box_tmp_floats
+ * floats. Ghost entries of y are written and meaningless. Serial; the same bits at
+ * any thread count. */
+size_t lat_box_tmp_floats(const int lo[3], const int hi[3]);
+void lat_kernel_blocks_box(const struct lattice *L, const float *Gb, const float *u, float *y, float *tmp,
+                           const int lo[3], const int hi[3]);
 
 /* The kernels below run on linear node offsets over whole rows and planes (the
  * multigrid's and the Newton step's): free lattices only (stencil.h,

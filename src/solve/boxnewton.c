@@ -1,8 +1,8 @@
 /* boxnewton.c — equilibrium of the free nodes of a window (the others fixed):
  * Newton steps whose linear systems H dx = -g are solved by CG restricted to the
  * box, with the spring Hessian (the clamped Gauss-Newton form: positive
- * semi-definite) frozen per Newton step as one block per spring of the box
- * (lattice_hess_blocks_box). A window after a break is a small perturbation of an
+ * semi-definite) frozen per Newton step as one block per spring of the box, in the
+ * box-local layout (lattice_hess_blocks_boxlocal). A window after a break is a small perturbation of an
  * equilibrium, so one Newton step nearly always meets the tolerance, and each CG
  * iteration costs one block product — no square root or division — instead of
  * the two to three gradients of a nonlinear-CG line search. The inner CG runs on
@@ -123,10 +123,11 @@ static void box_scatter_add(const struct lattice *L, const region *R, const box_
         }
 }
 
-/* Four box vectors (r, p, q = B p, dx) of 3 len floats, grown as windows grow. */
-static int box_work(relax_solver *s, size_t len, df_error *e)
+/* Four box vectors (r, p, q = B p, dx) of 3 len floats, the box-local blocks and the
+ * product's plane buffer, grown as windows grow. */
+static int box_work(relax_solver *s, const region *R, size_t len, df_error *e)
 {
-    size_t need = 12 * len;
+    size_t need = 12 * len + lat_box_block_floats(R->lo, R->hi) + lat_box_tmp_floats(R->lo, R->hi);
     if (need <= s->bw_cap)
         return DF_OK;
     float *w = realloc(s->bw, need * sizeof *w);
@@ -151,10 +152,11 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
         return df_error_set(e, DF_ENUM, "relax: non-finite energy or force at the start of a window (E = %g)", E);
     box_geom b;
     box_geom_init(&b, R);
-    int rc = R->nodes > 0 ? box_work(s, b.len, e) : DF_OK;
+    int rc = R->nodes > 0 ? box_work(s, R, b.len, e) : DF_OK;
     if (rc)
         return rc;
     float *r = s->bw, *p = r + 3 * b.len, *q = p + 3 * b.len, *dx = q + 3 * b.len;
+    float *Gb = dx + 3 * b.len, *tmp = Gb + lat_box_block_floats(R->lo, R->hi);
     while (!(res <= opt->tol_force) && R->nodes > 0) {
         if (it >= BOX_NEWTON_MAX) {
             /* not a small perturbation after all: the robust nonlinear CG finishes */
@@ -176,10 +178,10 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
         memset(dx, 0, 3 * b.len * sizeof *dx);
         box_gather_neg(L, R, &b, g, r); /* r = -g, dx = 0, p = r */
         box_axpby(&b, 1.0f, r, 0.0f, p);
-        lattice_hess_blocks_box(L, x, s->bblk, R->lo, R->hi);
+        lattice_hess_blocks_boxlocal(L, x, Gb, R->lo, R->hi);
         double rr = box_dot(&b, r, r);
         for (int k = 0; k < BOX_CG_MAX; k++) {
-            lat_kernel_blocks_box(L, s->bblk, p, q, R->lo, R->hi);
+            lat_kernel_blocks_box(L, Gb, p, q, tmp, R->lo, R->hi);
             double pq = box_dot(&b, p, q);
             if (!(pq > 0.0) || !(rr > 0.0))
                 break;

@@ -43,10 +43,6 @@ int relax_create(lattice *lat, relax_solver **out, df_error *e)
             return df_error_set(e, DF_EMEM, "relax: out of memory for %zu nodes", n3 / 3);
         }
     }
-    if (!(s->bblk = bigmem_alloc(lattice_hess_block_floats(lat) * sizeof(float)))) {
-        relax_free(s);
-        return df_error_set(e, DF_EMEM, "relax: out of memory for %zu nodes", n3 / 3);
-    }
     /* the Newton-multigrid workspace too: a solver object owns its memory from the
      * start (the multigrid is built, for the current broken set, by the solves) */
     int rc = newton_prepare(s, e);
@@ -68,7 +64,6 @@ void relax_free(relax_solver *s)
     bigmem_free(s->d);
     bigmem_free(s->x0);
     free(s->bw);
-    bigmem_free(s->bblk);
     free(s);
 }
 

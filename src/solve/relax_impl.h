@@ -14,7 +14,6 @@ struct relax_solver {
     size_t ndof;                     /* the unknowns: 3n, + 2 periods on periodic lattices (lattice_n_dof) */
     double psc[2];                   /* periodic CG: scale of the reduced period unknowns (relax.c) */
     double *g, *gt, *d, *x0;         /* CG work vectors (ndof) */
-    float *bblk;                     /* window Hessian blocks (lattice_hess_blocks_box) */
     float *bw;                       /* window inner CG vectors (boxnewton.c; grown to the largest window) */
     size_t bw_cap;                   /* floats in bw */
     float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (3n, by component; newton_prepare) */
