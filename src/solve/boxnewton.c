@@ -41,55 +41,71 @@ static void box_geom_init(box_geom *b, const region *R)
 
 static inline size_t box_row(const box_geom *b, int Y, int Z) { return 1 + (size_t)b->bx * ((size_t)(Y + 1) + (size_t)b->by * (Z + 1)); }
 
-/* Sum over the box nodes and components, in a fixed order (double accumulators). */
+/* The vector operations run over the whole padded arrays (3 len floats): the ghost
+ * entries of r, p, q and dx are kept zero (box_zero_ghosts after each product), so
+ * they add nothing, and the loops are long and unit-stride (row by row, a window's
+ * 13-17 nodes left most of the work to the vector loops' scalar remainders). */
+
+/* Sum of x.y over the padded arrays, in a fixed order: float partial sums of
+ * blocks of 64, accumulated in double. */
 static double box_dot(const box_geom *b, const float *x, const float *y)
 {
+    const size_t N = 3 * b->len;
     double s = 0.0;
-    for (int c = 0; c < 3; c++)
-        for (int Z = 0; Z < b->nz; Z++)
-            for (int Y = 0; Y < b->ny; Y++) {
-                const size_t o = c * b->len + box_row(b, Y, Z);
-                float s8[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-                int t = 0;
-                for (; t + 8 <= b->nx; t += 8)
-                    for (int u = 0; u < 8; u++)
-                        s8[u] += x[o + t + u] * y[o + t + u];
-                double r = 0.0;
-                for (; t < b->nx; t++)
-                    r += (double)x[o + t] * (double)y[o + t];
-                for (int u = 0; u < 8; u++)
-                    r += (double)s8[u];
-                s += r;
-            }
+    size_t i = 0;
+    for (; i + 64 <= N; i += 64) {
+        float a[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (size_t k = i; k < i + 64; k += 8)
+            for (int u = 0; u < 8; u++)
+                a[u] += x[k + u] * y[k + u];
+        double r = 0.0;
+        for (int u = 0; u < 8; u++)
+            r += (double)a[u];
+        s += r;
+    }
+    for (; i < N; i++)
+        s += (double)x[i] * (double)y[i];
     return s;
 }
 
-/* y = y + a x (beta = 1) or y = x + beta y (a = 1), on the box nodes. */
-static void box_axpby(const box_geom *b, float a, const float *x, float beta, float *y)
+/* y = y + a x (beta = 1) or y = x + beta y (a = 1), on the padded arrays. */
+static void box_axpby(const box_geom *b, float a, const float *restrict x, float beta, float *restrict y)
 {
-    for (int c = 0; c < 3; c++)
-        for (int Z = 0; Z < b->nz; Z++)
-            for (int Y = 0; Y < b->ny; Y++) {
-                const size_t o = c * b->len + box_row(b, Y, Z);
-                for (int t = 0; t < b->nx; t++)
-                    y[o + t] = a * x[o + t] + beta * y[o + t];
-            }
+    const size_t N = 3 * b->len;
+    for (size_t i = 0; i < N; i++)
+        y[i] = a * x[i] + beta * y[i];
 }
 
-/* max over the box nodes of |r_i| (NaN propagates). */
+/* Zero the ghost entries of v (the product writes them: the fixed nodes' share). */
+static void box_zero_ghosts(const box_geom *b, float *v)
+{
+    const size_t plane = (size_t)b->bx * (size_t)b->by;
+    for (int c = 0; c < 3; c++) {
+        float *w = v + c * b->len;
+        memset(w, 0, plane * sizeof *w);
+        memset(w + (size_t)(b->nz + 1) * plane, 0, plane * sizeof *w);
+        for (int Z = 1; Z <= b->nz; Z++) {
+            float *pl = w + (size_t)Z * plane;
+            memset(pl, 0, (size_t)b->bx * sizeof *w);
+            memset(pl + (size_t)(b->ny + 1) * b->bx, 0, (size_t)b->bx * sizeof *w);
+            for (int Y = 1; Y <= b->ny; Y++) {
+                pl[(size_t)Y * b->bx] = 0.0f;
+                pl[(size_t)Y * b->bx + b->nx + 1] = 0.0f;
+            }
+        }
+    }
+}
+
+/* max over the box nodes of |r_i| (ghosts zero; NaN propagates). */
 static double box_max_norm(const box_geom *b, const float *r)
 {
     double mx = 0.0;
-    for (int Z = 0; Z < b->nz; Z++)
-        for (int Y = 0; Y < b->ny; Y++) {
-            const size_t o = box_row(b, Y, Z);
-            for (int t = 0; t < b->nx; t++) {
-                double fx = r[o + t], fy = r[b->len + o + t], fz = r[2 * b->len + o + t];
-                double f2 = fx * fx + fy * fy + fz * fz;
-                if (isnan(f2) || f2 > mx)
-                    mx = f2;
-            }
-        }
+    for (size_t l = 0; l < b->len; l++) {
+        double fx = r[l], fy = r[b->len + l], fz = r[2 * b->len + l];
+        double f2 = fx * fx + fy * fy + fz * fz;
+        if (isnan(f2) || f2 > mx)
+            mx = f2;
+    }
     return sqrt(mx);
 }
 
@@ -174,14 +190,18 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
          * min(0.1, res) res made two CG runs of a post-break window, the second
          * restarted from scratch: 7 % more window time on the 50^3 onset stretch) */
         const double inner_tol = 0.5 * opt->tol_force;
-        memset(p, 0, 3 * b.len * sizeof *p); /* ghosts: the fixed nodes */
+        memset(r, 0, 3 * b.len * sizeof *r); /* ghosts: the fixed nodes */
         memset(dx, 0, 3 * b.len * sizeof *dx);
         box_gather_neg(L, R, &b, g, r); /* r = -g, dx = 0, p = r */
-        box_axpby(&b, 1.0f, r, 0.0f, p);
+        memcpy(p, r, 3 * b.len * sizeof *p);
         lattice_hess_blocks_boxlocal(L, x, Gb, R->lo, R->hi);
         double rr = box_dot(&b, r, r);
+        /* max_i |r_i|^2 <= rr <= nodes max_i |r_i|^2: the max norm is computed only
+         * where the 2-norm cannot decide the test alone */
+        const double tol2 = inner_tol * inner_tol, tol2_all = (double)R->nodes * tol2;
         for (int k = 0; k < BOX_CG_MAX; k++) {
             lat_kernel_blocks_box(L, Gb, p, q, tmp, R->lo, R->hi);
+            box_zero_ghosts(&b, q);
             double pq = box_dot(&b, p, q);
             if (!(pq > 0.0) || !(rr > 0.0))
                 break;
@@ -189,9 +209,9 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
             box_axpby(&b, alpha, p, 1.0f, dx);
             box_axpby(&b, -alpha, q, 1.0f, r);
             inner++;
-            if (box_max_norm(&b, r) <= inner_tol)
-                break;
             double rr_new = box_dot(&b, r, r);
+            if (rr_new <= tol2 || (rr_new <= tol2_all && box_max_norm(&b, r) <= inner_tol))
+                break;
             box_axpby(&b, 1.0f, r, (float)(rr_new / rr), p);
             rr = rr_new;
         }
@@ -206,7 +226,8 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
         }
         if (!(res_new < res)) {
             /* undo the step and let the nonlinear CG take over */
-            box_axpby(&b, -1.0f, dx, 0.0f, dx); /* dx = -dx */
+            for (size_t i = 0; i < 3 * b.len; i++) /* dx = -dx */
+                dx[i] = -dx[i];
             box_scatter_add(L, R, &b, dx, x);
             E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
             nge++;
