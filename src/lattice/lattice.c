@@ -875,6 +875,33 @@ static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict 
     }
 }
 
+/* blk_row_apart over a whole plane's run of n_run slots (rows with the invalid
+ * slots between them: their alive mask is 0), where the far end is at least
+ * BLK_PLANE_MIN slots away: the loop-carried dependence y[l + off] -> y[l'] has
+ * distance |off|, beyond any vector length, so the vectorised loop keeps the scalar
+ * order of every y's terms (the same bits as row by row). */
+#define BLK_PLANE_MIN 32
+static __attribute__((noinline)) void blk_plane(long n_run, float sgn, float *restrict y0, float *restrict y1,
+                                                float *restrict y2, const float *restrict u0, const float *restrict u1,
+                                                const float *restrict u2, long off, const float *restrict g0,
+                                                const float *restrict g1, const float *restrict g2,
+                                                const float *restrict g3, const uint8_t *restrict al)
+{
+#pragma GCC ivdep
+    for (long X = 0; X < n_run; X++) {
+        const float msk = sgn * (float)al[X];
+        const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
+        const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
+        const float f0 = c1 * d0 + wd * g1[X], f1 = c1 * d1 + wd * g2[X], f2 = c1 * d2 + wd * g3[X];
+        y0[X] += f0;
+        y1[X] += f1;
+        y2[X] += f2;
+        y0[X + off] -= f0;
+        y1[X + off] -= f1;
+        y2[X + off] -= f2;
+    }
+}
+
 /* y = r - G u (r = NULL: y = G u), float, vectors by component (y[c*n + i]), in
  * scatter form: each spring is evaluated once and updates both its ends (the gather
  * form before 2026-12-20 evaluated it from either end: twice the block reads and the
@@ -913,6 +940,14 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                         continue;
                     const long off = L->off[d];
                     const int m = hi[0] - lo[0] + 1;
+                    if (off >= BLK_PLANE_MIN || -off >= BLK_PLANE_MIN) { /* every direction but +X */
+                        const size_t i0 = lattice_node(L, lo[0], lo[1], Z);
+                        const long n_run = (long)(hi[1] - lo[1]) * L->sx + m;
+                        const float *g = G + (LAT_HB * (size_t)d) * n + i0;
+                        blk_plane(n_run, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0, u + 2 * n + i0,
+                                  off, g, g + n, g + 2 * n, g + 3 * n, L->alive + (size_t)d * n + i0);
+                        continue;
+                    }
                     for (int Y = lo[1]; Y <= hi[1]; Y++) {
                         const size_t i0 = lattice_node(L, lo[0], Y, Z);
                         const float *g = G + (LAT_HB * (size_t)d) * n + i0;
