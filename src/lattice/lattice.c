@@ -794,7 +794,7 @@ void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, 
 {
     const size_t n = L->n, len = lat_box_len(lo, hi);
     const float gnf = L->exact_hessian ? 0.0f : 1.0f;
-    memset(Gb, 0, lat_box_block_floats(lo, hi) * sizeof *Gb);
+    const long bx = hi[0] - lo[0] + 3;
     for (int d = 0; d < LAT_NDIR; d++) {
         int r0[3], r1[3];
         box_dir_range(L, d, lo, hi, r0, r1);
@@ -808,6 +808,11 @@ void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, 
                 const size_t i0 = lattice_node(L, r0[0], Y, Z), l0 = lat_box_index(lo, hi, r0[0], Y, Z);
                 float *restrict g0 = Gb + (LAT_HB * (size_t)d) * len + l0, *restrict g1 = g0 + len,
                                 *restrict g2 = g1 + len, *restrict g3 = g2 + len;
+                /* the slots between this row's and the next row's run: zero (the product's
+                 * plane runs read them; nothing else of Gb is read) */
+                if (Y < r1[1])
+                    for (long t = m; t < bx; t++)
+                        g0[t] = g1[t] = g2[t] = g3[t] = 0.0f;
                 hess_block_loop(x + 3 * i0, x + 3 * (size_t)((long)i0 + L->off[d]), m, kf, af, gnf, 0, 0.0, 0.0, g0,
                                 g1, g2, g3);
                 const uint8_t *al = L->alive + (size_t)d * n + i0;

@@ -86,8 +86,9 @@ static inline size_t lat_box_index(const int lo[3], const int hi[3], int X, int 
 }
 /* The window Hessian's blocks in the box-local layout, broken springs zeroed:
  * Gb[(LAT_HB d + c) len + l] for the spring of direction d from box index l, zero
- * for every slot lat_kernel does not visit for the box (ghost columns included).
- * Free lattices only. lat_box_block_floats floats. */
+ * in the ghost columns between the rows of a plane's run (lat_kernel_blocks_box
+ * reads whole runs); slots outside the runs are neither written nor read. Free
+ * lattices only. lat_box_block_floats floats. */
 size_t lat_box_block_floats(const int lo[3], const int hi[3]);
 void lattice_hess_blocks_boxlocal(const struct lattice *L, const double *x, float *Gb, const int lo[3], const int hi[3]);
 /* y = B u on the box nodes with the blocks Gb of lattice_hess_blocks_boxlocal, single
