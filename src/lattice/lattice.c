@@ -552,7 +552,7 @@ static double kernel_driver(const lattice *L, lat_op op, const double *x, const 
     double ep[LAT_MAXROW];
     const int z0 = glo[2], z1 = ghi[2];
     const long work = (long)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (z1 - z0 + 1);
-#pragma omp parallel if (work > 4096)
+#pragma omp parallel if (work > LAT_PAR_NODES)
     {
 #pragma omp for schedule(static)
         for (int Z = z0; Z <= z1; Z++)

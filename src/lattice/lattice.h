@@ -21,8 +21,12 @@
 #define LAT_NDIR 9
 
 /* Boxes of more nodes than this run their loops in parallel; below it an OpenMP
- * region's barriers cost more than the work (windows of a few hundred nodes). */
-#define LAT_PAR_NODES 20000
+ * region's barriers cost more than the work (windows of a few hundred nodes). 1000
+ * since 2026-12-20 (was 20000): with OpenMP's default wait policy (threads spin a
+ * while before they sleep) the windows' gradients and cache updates on 2 threads made
+ * the 50^3 onset stretch 7.90 -> 7.17 s; with OMP_WAIT_POLICY=passive 8.33 -> 8.46 s
+ * (bench/RESULTS.md). */
+#define LAT_PAR_NODES 1000
 
 typedef struct lattice lattice;
 
