@@ -105,13 +105,15 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->decay_len = 3.0;
     /* the cost knobs of the fast rule (none changes what a decision guarantees), from
      * the 50^3 stretch 80.0 -> 80.5 h side by side (bench/RESULTS.md, 2026-12-18):
-     * half-width 7 after a break (5: 1.6x the windows, as dear in all); up to 32
+     * half-width 9 after a break (7 until the window solves got 1.7x cheaper,
+     * 2026-12-20: 9 made the onset stretch on 2 threads 7.71 -> 6.94 s, median of
+     * three pairs; 11: slower; 5: 1.6x the windows, as dear in all); up to 32
      * fixing windows per decision (8: 3x the global solves; 16 until the window
      * solves got 1.7x cheaper, 2026-12-20: 32 cut the onset stretch's global
      * solves 26 -> 11, 5 % of its time; 64: 7, but slower); windows to 0.3 eps/A
      * (0.1: 1.2x the CG iterations; 0.5: the verify mode saw the estimate exceeded,
      * 1.21x, test_fracture: a smooth CG residual is amplified more than A) */
-    o->fast_window0 = 7;
+    o->fast_window0 = 9;
     o->fast_fix_max = 32;
     o->fast_box_frac = 0.3;
     /* windows up to max(window_max_frac of the nodes, 4096 nodes), then a global
