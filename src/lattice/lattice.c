@@ -596,15 +596,22 @@ size_t lat_box_len(const int lo[3], const int hi[3])
     return (size_t)(hi[0] - lo[0] + 3) * (size_t)(hi[1] - lo[1] + 3) * (size_t)(hi[2] - lo[2] + 3);
 }
 
-static __attribute__((noinline)) void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
-                          float *restrict z0, float *restrict z1, float *restrict z2, const float *restrict u0,
-                          const float *restrict u1, const float *restrict u2, long off, const float *restrict g0,
-                          const float *restrict g1, const float *restrict g2, const float *restrict g3,
-                          const uint8_t *restrict al);
 static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                     const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
                     const float *restrict g0, const float *restrict g1, const float *restrict g2,
                     const float *restrict g3, const uint8_t *restrict al);
+
+/* The force of one spring of the frozen-block products: f = msk (c1 d + (w.d) w) for
+ * the block (c1, w) = (g0, g1..g3) and the end difference d (the row, plane and box
+ * kernels below share it; inlined into their vectorised loops). */
+static inline __attribute__((always_inline)) void blk_force(float msk, float g0, float g1, float g2, float g3, float d0,
+                                                            float d1, float d2, float *f0, float *f1, float *f2)
+{
+    const float c1 = msk * g0, wd = msk * (g1 * d0 + g2 * d1 + g3 * d2);
+    *f0 = c1 * d0 + wd * g1;
+    *f1 = c1 * d1 + wd * g2;
+    *f2 = c1 * d2 + wd * g3;
+}
 
 /* The springs of direction d of the padded plane run at box index l0 (n_run slots,
  * whole rows with the ghost columns between them, whose blocks are zero): f =
@@ -618,10 +625,7 @@ static __attribute__((noinline)) void box_run(long n_run, long loff, const float
 {
     for (long l = 0; l < n_run; l++) {
         const float d0 = u0[l + loff] - u0[l], d1 = u1[l + loff] - u1[l], d2 = u2[l + loff] - u2[l];
-        const float c1 = g0[l], wd = g1[l] * d0 + g2[l] * d1 + g3[l] * d2;
-        t0[l] = c1 * d0 + wd * g1[l];
-        t1[l] = c1 * d1 + wd * g2[l];
-        t2[l] = c1 * d2 + wd * g3[l];
+        blk_force(1.0f, g0[l], g1[l], g2[l], g3[l], d0, d1, d2, &t0[l], &t1[l], &t2[l]);
     }
 }
 
@@ -634,8 +638,8 @@ static __attribute__((noinline)) void box_run_apart(long n_run, long loff, const
 {
     for (long l = 0; l < n_run; l++) {
         const float d0 = u0[l + loff] - u0[l], d1 = u1[l + loff] - u1[l], d2 = u2[l + loff] - u2[l];
-        const float c1 = g0[l], wd = g1[l] * d0 + g2[l] * d1 + g3[l] * d2;
-        const float f0 = c1 * d0 + wd * g1[l], f1 = c1 * d1 + wd * g2[l], f2 = c1 * d2 + wd * g3[l];
+        float f0, f1, f2;
+        blk_force(1.0f, g0[l], g1[l], g2[l], g3[l], d0, d1, d2, &f0, &f1, &f2);
         y0[l] -= f0;
         y1[l] -= f1;
         y2[l] -= f2;
@@ -828,31 +832,9 @@ void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, 
     }
 }
 
-/* One row of m springs of one direction (start nodes i, far ends i + off): f =
- * msk (c1 d + (w.d) w), d = u_j - u_i, added to y_i and taken from y_j. The far
- * row [off, off + m) does not overlap the row (|off| >= m: every direction but
- * +X): one pass. */
-static __attribute__((noinline)) void blk_row_apart(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
-                          float *restrict z0, float *restrict z1, float *restrict z2, const float *restrict u0,
-                          const float *restrict u1, const float *restrict u2, long off, const float *restrict g0,
-                          const float *restrict g1, const float *restrict g2, const float *restrict g3,
-                          const uint8_t *restrict al)
-{
-    for (int X = 0; X < m; X++) {
-        const float msk = sgn * (float)al[X];
-        const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
-        const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
-        const float f0 = c1 * d0 + wd * g1[X], f1 = c1 * d1 + wd * g2[X], f2 = c1 * d2 + wd * g3[X];
-        y0[X] += f0;
-        y1[X] += f1;
-        y2[X] += f2;
-        z0[X] -= f0;
-        z1[X] -= f1;
-        z2[X] -= f2;
-    }
-}
-
-/* The same for +X (the far end is the next node of the row): three passes. */
+/* One row of m springs of direction +X (start nodes i, far ends i + 1, the next node
+ * of the row): f = msk (c1 d + (w.d) w), d = u_j - u_i, added to y_i and taken from
+ * y_j, in three passes. */
 static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
                     const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
                     const float *restrict g0, const float *restrict g1, const float *restrict g2,
@@ -860,12 +842,8 @@ static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict 
 {
     float f0[LAT_MAXROW], f1[LAT_MAXROW], f2[LAT_MAXROW];
     for (int X = 0; X < m; X++) {
-        const float msk = sgn * (float)al[X];
         const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
-        const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
-        f0[X] = c1 * d0 + wd * g1[X];
-        f1[X] = c1 * d1 + wd * g2[X];
-        f2[X] = c1 * d2 + wd * g3[X];
+        blk_force(sgn * (float)al[X], g0[X], g1[X], g2[X], g3[X], d0, d1, d2, &f0[X], &f1[X], &f2[X]);
     }
     for (int X = 0; X < m; X++) {
         y0[X] += f0[X];
@@ -880,11 +858,12 @@ static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict 
     }
 }
 
-/* blk_row_apart over a whole plane's run of n_run slots (rows with the invalid
- * slots between them: their alive mask is 0), where the far end is at least
- * BLK_PLANE_MIN slots away: the loop-carried dependence y[l + off] -> y[l'] has
- * distance |off|, beyond any vector length, so the vectorised loop keeps the scalar
- * order of every y's terms (the same bits as row by row). */
+/* A run of n_run springs of one direction, f as in blk_row, where the far ends are
+ * at least BLK_PLANE_MIN slots away or the far run does not overlap the run: a row,
+ * or a whole plane's rows with the invalid slots between them (alive mask 0). The
+ * loop-carried dependence y[l + off] -> y[l'] then has distance |off|, beyond any
+ * vector length, so the vectorised loop keeps the scalar order of every y's terms
+ * (the same bits as row by row). */
 #define BLK_PLANE_MIN 32
 static __attribute__((noinline)) void blk_plane(long n_run, float sgn, float *restrict y0, float *restrict y1,
                                                 float *restrict y2, const float *restrict u0, const float *restrict u1,
@@ -894,10 +873,9 @@ static __attribute__((noinline)) void blk_plane(long n_run, float sgn, float *re
 {
 #pragma GCC ivdep
     for (long X = 0; X < n_run; X++) {
-        const float msk = sgn * (float)al[X];
         const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
-        const float c1 = msk * g0[X], wd = msk * (g1[X] * d0 + g2[X] * d1 + g3[X] * d2);
-        const float f0 = c1 * d0 + wd * g1[X], f1 = c1 * d1 + wd * g2[X], f2 = c1 * d2 + wd * g3[X];
+        float f0, f1, f2;
+        blk_force(sgn * (float)al[X], g0[X], g1[X], g2[X], g3[X], d0, d1, d2, &f0, &f1, &f2);
         y0[X] += f0;
         y1[X] += f1;
         y2[X] += f2;
@@ -959,8 +937,8 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                         const uint8_t *al = L->alive + (size_t)d * n + i0;
                         float *y0 = y + i0, *y1 = y + n + i0, *y2 = y + 2 * n + i0;
                         if (off >= m || -off >= m)
-                            blk_row_apart(m, sgn, y0, y1, y2, y0 + off, y1 + off, y2 + off, u + i0, u + n + i0,
-                                          u + 2 * n + i0, off, g, g + n, g + 2 * n, g + 3 * n, al);
+                            blk_plane(m, sgn, y0, y1, y2, u + i0, u + n + i0, u + 2 * n + i0, off, g, g + n, g + 2 * n,
+                                      g + 3 * n, al);
                         else
                             blk_row(m, sgn, y0, y1, y2, u + i0, u + n + i0, u + 2 * n + i0, off, g, g + n, g + 2 * n,
                                     g + 3 * n, al);
