@@ -149,7 +149,9 @@ void lattice_set_exact_hessian(lattice *lat, int exact);
 #define LAT_HB 4
 size_t lattice_hess_block_floats(const lattice *lat);
 void lattice_hess_blocks(const lattice *lat, const double *x, float *G);
-/* The same for the springs with at least one end in box [lo,hi] only (window solves). */
+/* The same for the springs with at least one end in box [lo,hi] only, in the lattice
+ * layout: the reference for lat_kernel_blocks (tests); the window solves build theirs in
+ * the box-local layout (lattice_hess_blocks_boxlocal, lattice_impl.h). */
 void lattice_hess_blocks_box(const lattice *lat, const double *x, float *G, const int lo[3], const int hi[3]);
 void lattice_block_residual(const lattice *lat, const float *G, const float *r, const float *u, float *y);
 /* a (node by node, double) -> f = scale a (single precision, by component), and back */
