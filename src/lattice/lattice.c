@@ -596,11 +596,6 @@ size_t lat_box_len(const int lo[3], const int hi[3])
     return (size_t)(hi[0] - lo[0] + 3) * (size_t)(hi[1] - lo[1] + 3) * (size_t)(hi[2] - lo[2] + 3);
 }
 
-static __attribute__((noinline)) void blk_row(int m, float sgn, float *restrict y0, float *restrict y1, float *restrict y2,
-                    const float *restrict u0, const float *restrict u1, const float *restrict u2, long off,
-                    const float *restrict g0, const float *restrict g1, const float *restrict g2,
-                    const float *restrict g3, const uint8_t *restrict al);
-
 /* The force of one spring of the frozen-block products: f = msk (c1 d + (w.d) w) for
  * the block (c1, w) = (g0, g1..g3) and the end difference d (the row, plane and box
  * kernels below share it; inlined into their vectorised loops). */
