@@ -3,13 +3,16 @@
  * accepted decision is checked against an exact solve from the same state
  * (frac_options.verify), and, after every step, the invariant: at an equilibrium
  * solved to tol_force no spring exceeds F_c (1 + tol_decision).
- * usage: bench_fast_verify N_xy N_z t_end_h [seed] [amp_shell] [decay_len] [tol_decision]
+ * usage: bench_fast_verify N_xy N_z t_end_h [seed] [amp_shell] [decay_len] [tol_decision] [decay_pow] [dump_file]
+ * dump_file: one calibration line per checked spring near the threshold, for
+ * bench/fit_fast_bound.py (fracture.c, dump_calibration).
  * prints: decisions checked, wrong beyond the bound, max |f_exact - f| / estimate
  * (must stay < 1), max |f_exact - f| / F_c, invariant violations. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/outdir.h"
 #include "sim/sim.h"
@@ -17,7 +20,7 @@
 int main(int argc, char **argv)
 {
     if (argc < 4) {
-        fprintf(stderr, "usage: bench_fast_verify N_xy N_z t_end_h [seed] [amp_shell] [decay_len] [tol_decision]\n");
+        fprintf(stderr, "usage: bench_fast_verify N_xy N_z t_end_h [seed] [amp_shell] [decay_len] [tol_decision] [decay_pow] [dump_file]\n");
         return 2;
     }
     df_params p;
@@ -36,7 +39,8 @@ int main(int argc, char **argv)
     p.run.checkpoint_every_h = 0;
     p.elastic.relax = RELAX_FAST;
     struct sim *s;
-    const char *dir = "/tmp/dryfrac_fast_verify";
+    char dir[64]; /* per process: several checks may run at once */
+    snprintf(dir, sizeof dir, "/tmp/dryfrac_fast_verify.%ld", (long)getpid());
     if (outdir_prepare(dir, 1, &e) || sim_create(&p, dir, &s, &e)) {
         fprintf(stderr, "%s\n", e.msg);
         return 1;
@@ -49,6 +53,12 @@ int main(int argc, char **argv)
         o.amp_shell = atof(argv[5]);
     if (argc > 6)
         o.decay_len = atof(argv[6]);
+    if (argc > 8)
+        o.decay_pow = atof(argv[8]);
+    if (argc > 9 && !(o.verify_dump = fopen(argv[9], "w"))) {
+        fprintf(stderr, "bench_fast_verify: cannot write %s\n", argv[9]);
+        return 1;
+    }
     frac_free(s->frac);
     if (frac_create(s->lat, s->solver, &o, &s->frac, &e)) {
         fprintf(stderr, "%s\n", e.msg);
@@ -80,8 +90,8 @@ int main(int argc, char **argv)
         steps++;
     }
     const frac_stats *fs = frac_get_stats(s->frac);
-    printf("%dx%dx%d to %g h seed %llu amp_shell %g decay_len %g tol_decision %g\n", nxy, nxy, nz, p.time.t_end_h,
-           (unsigned long long)p.run.seed, o.amp_shell, o.decay_len, p.elastic.tol_decision);
+    printf("%dx%dx%d to %g h seed %llu amp_shell %g decay_len %g decay_pow %g tol_decision %g\n", nxy, nxy, nz,
+           p.time.t_end_h, (unsigned long long)p.run.seed, o.amp_shell, o.decay_len, o.decay_pow, p.elastic.tol_decision);
     printf("breaks %ld checks %ld wrong_beyond_bound %ld max_err/estimate: within 3 eps of the threshold %.3f, within 0.3 F_c "
            "%.3f; max_err/F_c (within 3 eps) %.4g\n",
            fs->breaks, fs->verify_checks, fs->verify_tol_viol, fs->verify_max_ratio_comp, fs->verify_max_ratio,
@@ -90,6 +100,8 @@ int main(int argc, char **argv)
            inv_max);
     printf("window solves %ld tile fixes %ld global solves %ld\n", fs->relax_box, fs->tile_fixes, fs->relax_global);
     free(keep);
+    if (o.verify_dump)
+        fclose(o.verify_dump);
     sim_finish(s, &e);
     sim_free(s);
     return fs->verify_tol_viol || inv_viol || fs->verify_max_ratio_comp >= 1.0;

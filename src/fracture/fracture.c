@@ -38,11 +38,16 @@ struct frac_state {
     size_t ntiles;
     double *tile_m, *tile_r;
     size_t *tile_s;
+    double *tile_w; /* amp_shell x decay, by tile distance (tile_error) */
     double R_bg;
     frac_stats st;
 };
 
 #define FRAC_TILE 4
+#define FRAC_DUMP_K 64 /* tile distances in a calibration line (farther ones are counted in the last) */
+/* The node distance between two tiles k tiles apart along an axis: the gap
+ * between their nearest nodes (0 for the same tile). */
+static inline int tile_gap_k(int k) { return k ? (k - 1) * FRAC_TILE + 1 : 0; }
 
 static inline size_t node_at(const frac_state *f, int X, int Y, int Z)
 {
@@ -93,16 +98,21 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->safety_c = 0.1;
     o->tol_decision = p->elastic.tol_decision;
     /* amplifications of residuals into spring-force errors (docs/fracture.md):
-     * kappa <= 2.6 measured for the smooth residual of a global solve; the shell
-     * term calibrated with the verify mode: the competitors' max |f_exact - f| /
-     * estimate was 1.0 with amp_shell = 1, decay_len = 2 (bench_fast_verify, 16^3)
-     * and 0.97 with amp_shell = 1.5 (test_fracture's steep front); 2 left a
-     * margin of 1.4 with post-break windows of half-width 5. With the larger
-     * windows below (larger shells, a smoother residual inside) 2 left 1.15 (0.87,
-     * 16^3 seed 1); 2.5 leaves 1.35 (0.74 and 0.50 on seeds 1 and 2) */
+     * kappa <= 2.6 measured for the smooth residual of a global solve. The shell
+     * term, calibrated with the verify mode on the springs within 3 eps of the
+     * threshold (bench_fast_verify's calibration dump, bench/fit_fast_bound.py,
+     * 2026-12-20): the old 2.5 / (1 + d/3), fitted at 16^3, was exceeded by up to
+     * 1.61x at 24^3 and 1.56x at 32^3. The worst cases sit 2-3 nodes below the
+     * surface with window shells of ~1 eps/A at 9-29 nodes all around: in the thin
+     * dried layer the errors of many distant shells add up and decay slowly, and the
+     * ratio grows with the lattice. 3 (1 + d/3)^-0.4 leaves 0.67 (24^3, seeds 1-2,
+     * 73 209 springs) and 0.71 (32^3, seed 1 to 77 h, 19 129), at a mean estimate
+     * 1.9x the old one; faster decays with the same margin at 32^3 (2.5 / (1 + d/16):
+     * 0.71 / 0.76) keep less of it far away, where larger lattices put more shells */
     o->amp_global = 3.0;
-    o->amp_shell = 2.5;
+    o->amp_shell = 3.0;
     o->decay_len = 3.0;
+    o->decay_pow = 0.4;
     /* the cost knobs of the fast rule (none changes what a decision guarantees), from
      * the 50^3 stretch 80.0 -> 80.5 h side by side (bench/RESULTS.md, 2026-12-18):
      * half-width 9 after a break (7 until the window solves got 1.7x cheaper,
@@ -170,10 +180,14 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     f->tile_m = malloc(f->ntiles * sizeof(double));
     f->tile_r = malloc(f->ntiles * sizeof(double));
     f->tile_s = malloc(f->ntiles * sizeof(size_t));
-    if (!f->tile_m || !f->tile_r || !f->tile_s) {
+    const int ntmax = f->ntx > f->nty ? (f->ntx > f->ntz ? f->ntx : f->ntz) : (f->nty > f->ntz ? f->nty : f->ntz);
+    f->tile_w = malloc((size_t)ntmax * sizeof(double));
+    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_w) {
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
     }
+    for (int k = 0; k < ntmax; k++)
+        f->tile_w[k] = f->opt.amp_shell * pow(1.0 + (double)tile_gap_k(k) / f->opt.decay_len, -f->opt.decay_pow);
     if (f->opt.verify) {
         f->save_pos = malloc(lattice_n_dof(lat) * sizeof(double));
         f->save_force = malloc(f->nslots * sizeof(double));
@@ -206,6 +220,7 @@ void frac_free(frac_state *f)
     free(f->tile_m);
     free(f->tile_r);
     free(f->tile_s);
+    free(f->tile_w);
     free(f);
 }
 
@@ -770,34 +785,31 @@ static int decide_certified(frac_state *f, cascade_ctx *c, frac_decision *dec, d
 /* fast: a-posteriori estimate of the force error of the springs of tile t against
  * the exact equilibrium (docs/fracture.md): amp_global x the residual the last
  * global solve left everywhere, plus amp_shell x the largest tile residual
- * weighted by its decay 1/(1 + d/decay_len) with the Chebyshev node distance d
+ * weighted by its decay (1 + d/decay_len)^-decay_pow with the Chebyshev node distance d
  * between the tiles (window shells: their residual is balanced and acts locally).
  * *src gets the tile of that largest term. */
-static inline int tile_gap(int i, int j)
-{
-    int k = i > j ? i - j : j - i;
-    return k ? (k - 1) * FRAC_TILE + 1 : 0;
-}
+
+static inline int tile_dk(int i, int j) { return i > j ? i - j : j - i; }
 
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
     int tt[3];
     tile_coords(f, t, tt);
     const int tx = tt[0], ty = tt[1], tz = tt[2];
-    const double A = f->opt.amp_shell, lam = f->opt.decay_len;
+    const double *w = f->tile_w, w0 = w[0];
     double best = 0;
     size_t bs = t;
     size_t u = 0;
     for (int z = 0; z < f->ntz; z++) {
-        int dz = tile_gap(z, tz);
+        const int kz = tile_dk(z, tz);
         for (int y = 0; y < f->nty; y++) {
-            int dy = tile_gap(y, ty), dzy = dz > dy ? dz : dy;
+            const int ky = tile_dk(y, ty), kzy = kz > ky ? kz : ky;
             for (int x = 0; x < f->ntx; x++, u++) {
-                double r = A * f->tile_r[u];
-                if (!(r > best)) /* the decay is <= 1; NaN falls through to the caller's check */
+                const double r = f->tile_r[u];
+                if (!(r * w0 > best)) /* the decay is <= 1; NaN falls through to the caller's check */
                     continue;
-                int dx = tile_gap(x, tx), d = dzy > dx ? dzy : dx;
-                double v = r / (1.0 + (double)d / lam);
+                const int kx = tile_dk(x, tx), k = kzy > kx ? kzy : kx;
+                const double v = r * w[k];
                 if (v > best) {
                     best = v;
                     bs = u;
@@ -947,6 +959,42 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
     return DF_OK;
 }
 
+/* verify mode, calibration line of one spring near the threshold (bench/fit_fast_bound.py):
+ * "C act Z f/F_c err/eps estimate/eps bg/eps kmax", then per tile distance k = 0..kmax
+ * (tiles k apart, Chebyshev) its node gap d and the max and the sum over those tiles of the pre-solve
+ * tile residuals / eps: enough to evaluate any estimate of the form bg + max_k or
+ * sum_k of them times a decay, offline, on the same states. */
+static void dump_calibration(const frac_state *f, const double *rsv, size_t t, int act, int Z, double f_rel,
+                             double err_rel, double est_rel, double bg_rel)
+{
+    const double eps = f->opt.tol_decision * f->opt.F_c;
+    int a[3];
+    tile_coords(f, t, a);
+    double mx[FRAC_DUMP_K], sm[FRAC_DUMP_K];
+    int kmax = 0;
+    for (int k = 0; k < FRAC_DUMP_K; k++)
+        mx[k] = sm[k] = 0.0;
+    size_t u = 0;
+    for (int z = 0; z < f->ntz; z++)
+        for (int y = 0; y < f->nty; y++)
+            for (int x = 0; x < f->ntx; x++, u++) {
+                int k = tile_dk(z, a[2]), ky = tile_dk(y, a[1]), kx = tile_dk(x, a[0]);
+                k = k > ky ? k : ky;
+                k = k > kx ? k : kx;
+                if (k >= FRAC_DUMP_K)
+                    k = FRAC_DUMP_K - 1;
+                if (rsv[u] > mx[k])
+                    mx[k] = rsv[u];
+                sm[k] += rsv[u];
+                if (k > kmax)
+                    kmax = k;
+            }
+    fprintf(f->opt.verify_dump, "C %d %d %.6g %.6g %.6g %.6g %d", act, Z, f_rel, err_rel, est_rel, bg_rel, kmax);
+    for (int k = 0; k <= kmax; k++)
+        fprintf(f->opt.verify_dump, " %d %.4g %.4g", tile_gap_k(k), mx[k] / eps, sm[k] / eps);
+    fputc('\n', f->opt.verify_dump);
+}
+
 /* verify mode, fast rule: from the same state, an exact solve (to 1e-3 tol_force).
  * The decision must be right to the stated bound (eps = tol_decision F_c): a break
  * of spring s1 needs |f_exact(s1) - f(s1)| <= eps and no exact force above
@@ -960,14 +1008,23 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
     double *est = malloc(f->ntiles * sizeof *est);
     if (!est)
         return df_error_set(e, DF_EMEM, "fracture: out of memory (verify)");
-    for (size_t t = 0; t < f->ntiles; t++)
+    double *rsv = f->opt.verify_dump ? malloc(f->ntiles * sizeof *rsv) : NULL;
+    if (f->opt.verify_dump && !rsv) {
+        free(est);
+        return df_error_set(e, DF_EMEM, "fracture: out of memory (verify)");
+    }
+    for (size_t t = 0; t < f->ntiles; t++) {
         est[t] = tile_error(f, t, NULL);
+        if (rsv)
+            rsv[t] = f->tile_r[t];
+    }
     const double thr = (dec->act == DEC_BREAK ? metric_of(f, f->force[dec->sid]) : Fc) + eps;
     frac_stats keep;
     double R_bg;
     int rc = verify_solve(f, 1e-3 * f->opt.tol_force, &keep, &R_bg, e);
     if (rc) {
         free(est);
+        free(rsv);
         return rc;
     }
     double mx;
@@ -996,10 +1053,14 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
             fprintf(stderr, "verify: sid %zu (%d,%d,%d) d%d f/Fc %.4f err %.3g est %.3g bg %.3g act %d thr/Fc %.4f\n", sid, X,
                     Y, Z, d, fo / Fc, dd, est[tile_of_node(f, X, Y, Z)], f->opt.amp_global * R_bg, dec->act, thr / Fc);
 #endif
+        if (rsv && fo > thr - 3 * eps)
+            dump_calibration(f, rsv, tile_of_node(f, X, Y, Z), dec->act, Z, fo / Fc, dd / eps,
+                             est[tile_of_node(f, X, Y, Z)] / eps, f->opt.amp_global * R_bg / eps);
         if (r > keep.verify_max_ratio)
             keep.verify_max_ratio = r;
     }
     free(est);
+    free(rsv);
     verify_restore(f, &keep, R_bg);
     return DF_OK;
 }

@@ -8,6 +8,7 @@
 #define DF_FRACTURE_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "core/error.h"
 #include "core/params.h"
@@ -27,7 +28,8 @@ typedef struct frac_options {
     double tol_decision; /* fast: bound on the force error of the springs a decision reads, x F_c */
     double amp_global; /* fast: force error <= amp_global x the residual a global solve left (kappa_g) */
     double amp_shell;  /* fast: ... + amp_shell x max over tiles of residual x decay(distance) */
-    double decay_len;  /* fast: decay(d) = 1 / (1 + d / decay_len), d in nodes */
+    double decay_len;  /* fast: decay(d) = (1 + d / decay_len)^-decay_pow, d in nodes */
+    double decay_pow;
     int fast_window0;  /* fast: half-width of the window solved after a break */
     double fast_window_min; /* fast: windows up to max(this many nodes, window_max_frac) before a global solve */
     int fast_fix_max;  /* fast: fixing windows per decision before a global solve */
@@ -35,6 +37,7 @@ typedef struct frac_options {
     int window0;       /* initial half-width of the local window around a broken spring (nodes) */
     double window_max_frac; /* a window larger than this fraction of the nodes is replaced by a global solve */
     int verify;        /* 1: after every accepted fast/certified decision, check it against an exact global solve */
+    FILE *verify_dump; /* fast + verify: one calibration line per checked spring near the threshold (bench_fast_verify) */
     int check_energy;  /* 1: record energy before each break and after its re-equilibration */
     relax_method method; /* solver of every solve: RELAX_METHOD_FAST (default) | RELAX_METHOD_CG (the paper's
                           * Polak-Ribiere CG, for the energy-rule comparison in bench/) */
