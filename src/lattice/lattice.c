@@ -887,10 +887,17 @@ static __attribute__((noinline)) void blk_plane(long n_run, float sgn, float *re
  * (Z mod 3) run in parallel and the colours in turn: every y receives its terms in a
  * fixed order (colour, plane, direction, X), the same for any thread count. Rows run
  * over the start nodes whose far end is inside (lat_dir_range); the alive mask drops
- * the broken springs. Free lattices only (linear offsets L->off; the Newton step that
- * calls it is not used on periodic ones). */
+ * the broken springs. Periodic lattices go to block_residual_periodic (the rows as
+ * the stencil's runs). */
+static void block_residual_periodic(const lattice *L, const float *G, const float *r, const float *u, float *y,
+                                    int dof);
+
 void lattice_block_residual(const lattice *L, const float *G, const float *r, const float *u, float *y)
 {
+    if (L->periodic) { /* the positions, the periods held fixed */
+        block_residual_periodic(L, G, r, u, y, 0);
+        return;
+    }
     const size_t n = L->n;
     const int sz = L->sz;
     /* y = G u: every term with the opposite sign (exact), as the K0 kernel does */
@@ -941,6 +948,115 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                 }
         }
     }
+}
+
+void lattice_block_residual_dof(const lattice *L, const float *G, const float *r, const float *u, float *y)
+{
+    if (L->periodic)
+        block_residual_periodic(L, G, r, u, y, 1);
+    else
+        lattice_block_residual(L, G, r, u, y);
+}
+
+/* The springs of a run across a periodic seam (one column, or one row of a y step), f
+ * as in blk_row with d = u_j - u_i + w u_L (uper: the periods' entries of u; NULL: the
+ * periods held fixed), and the periods' rows of y, -sum w f, into pg. Scalar: the
+ * seam is one column and one row of each plane. */
+static void blk_seam(const lattice *L, const float *G, float sgn, int d, size_t i0, int m, long off, const int w[2],
+                     const float *u, const float *uper, float *y, double pg[2])
+{
+    const size_t n = L->n;
+    const float *g = G + (LAT_HB * (size_t)d) * n;
+    const uint8_t *al = L->alive + (size_t)d * n;
+    for (int t = 0; t < m; t++) {
+        const size_t i = i0 + (size_t)t, j = (size_t)((long)i + off);
+        float d0 = u[j] - u[i], d1 = u[n + j] - u[n + i], d2 = u[2 * n + j] - u[2 * n + i];
+        if (uper) {
+            d0 += (float)w[0] * uper[0];
+            d1 += (float)w[1] * uper[1];
+        }
+        float f0, f1, f2;
+        blk_force(sgn * (float)al[i], g[i], g[n + i], g[2 * n + i], g[3 * n + i], d0, d1, d2, &f0, &f1, &f2);
+        y[i] += f0;
+        y[n + i] += f1;
+        y[2 * n + i] += f2;
+        y[j] -= f0;
+        y[n + j] -= f1;
+        y[2 * n + j] -= f2;
+        pg[0] -= w[0] * (double)f0;
+        pg[1] -= w[1] * (double)f1;
+    }
+}
+
+/* lattice_block_residual on a periodic lattice: row by row as the stencil's runs
+ * (lat_st_row_segs), the runs inside a row on the loops of the free lattice, the
+ * runs across a seam through blk_seam. dof = 1: the periods are unknowns too (u, r,
+ * y hold n_dof floats, the periods' entries after the 3n), else held fixed (3n).
+ * Same plane colouring as the free kernel; the periods' rows summed per plane, then
+ * in plane order: the same bits for any thread count. */
+static void block_residual_periodic(const lattice *L, const float *G, const float *r, const float *u, float *y,
+                                    int dof)
+{
+    const size_t n = L->n;
+    const int sz = L->sz;
+    const float sgn = r ? 1.0f : -1.0f;
+    const size_t m_plane = (size_t)L->sx * L->sy;
+    const float *uper = dof ? u + 3 * n : NULL;
+    double pgp[LAT_MAXROW][2];
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+        for (int Z = 0; Z < sz; Z++) {
+            const size_t pbase = lattice_node(L, 0, 0, Z);
+            for (int c = 0; c < 3; c++) {
+                if (r)
+                    memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m_plane);
+                else
+                    memset(y + c * n + pbase, 0, sizeof(float) * m_plane);
+            }
+        }
+        for (int col = 0; col < 3; col++) {
+#pragma omp for schedule(static)
+            for (int Z = col; Z < sz; Z += 3) {
+                pgp[Z][0] = pgp[Z][1] = 0.0;
+                for (int d = 0; d < LAT_NDIR; d++) {
+                    int lo[3], hi[3];
+                    lat_dir_range(L, d, lo, hi);
+                    if (Z < lo[2] || Z > hi[2])
+                        continue;
+                    const float *g = G + (LAT_HB * (size_t)d) * n;
+                    for (int Y = lo[1]; Y <= hi[1]; Y++) {
+                        lat_seg sg[2];
+                        const int ns = lat_st_row_segs(&L->st, d, Y, Z, lo[0], hi[0], sg);
+                        for (int k = 0; k < ns; k++) {
+                            const size_t i0 = lattice_node(L, sg[k].x0, Y, Z);
+                            const int m = sg[k].x1 - sg[k].x0 + 1;
+                            const long off = sg[k].off;
+                            if (sg[k].w[0] | sg[k].w[1]) {
+                                blk_seam(L, G, sgn, d, i0, m, off, sg[k].w, u, uper, y, pgp[Z]);
+                                continue;
+                            }
+                            const float *gi = g + i0;
+                            const uint8_t *al = L->alive + (size_t)d * n + i0;
+                            if (off >= m || -off >= m)
+                                blk_plane(m, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0,
+                                          u + 2 * n + i0, off, gi, gi + n, gi + 2 * n, gi + 3 * n, al);
+                            else
+                                blk_row(m, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0, u + 2 * n + i0,
+                                        off, gi, gi + n, gi + 2 * n, gi + 3 * n, al);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if (!dof)
+        return;
+    double a0 = 0.0, a1 = 0.0;
+    for (int Z = 0; Z < sz; Z++)
+        a0 += pgp[Z][0], a1 += pgp[Z][1];
+    y[3 * n] = (float)((r ? (double)r[3 * n] : 0.0) + a0);
+    y[3 * n + 1] = (float)((r ? (double)r[3 * n + 1] : 0.0) + a1);
 }
 
 double lattice_energy_grad(const lattice *L, const double *x, double *g)

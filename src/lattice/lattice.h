@@ -124,8 +124,7 @@ double lattice_rest_length(const lattice *lat, size_t sid);
 double lattice_spring_length(const lattice *lat, size_t sid);
 
 /* Periodic lattices: the box functions below compute the whole lattice (every box
- * entry right; the energy then differs from the box's by a constant of the box nodes),
- * and lattice_block_residual runs on free lattices only (linear offsets).
+ * entry right; the energy then differs from the box's by a constant of the box nodes).
  * Energy and gradient restricted to a box of nodes [lo,hi] (inclusive, clipped):
  * returns the energy of every spring with an end in the box (plus a few corner
  * springs within one node of it), and g = dE/dr on the box nodes. g is a full
@@ -154,6 +153,11 @@ void lattice_hess_blocks(const lattice *lat, const double *x, float *G);
  * the box-local layout (lattice_hess_blocks_boxlocal, lattice_impl.h). */
 void lattice_hess_blocks_box(const lattice *lat, const double *x, float *G, const int lo[3], const int hi[3]);
 void lattice_block_residual(const lattice *lat, const float *G, const float *r, const float *u, float *y);
+/* On periodic lattices lattice_block_residual is the positions' block, the periods held
+ * fixed (u, y, r: 3n floats; the multigrid's fine level); lattice_block_residual_dof
+ * takes the periods as unknowns too: u, r, y hold n_dof floats, the 3n by component,
+ * then the periods' entries (the Newton step's inner CG). The same on free lattices. */
+void lattice_block_residual_dof(const lattice *lat, const float *G, const float *r, const float *u, float *y);
 /* a (node by node, double) -> f = scale a (single precision, by component), and back */
 void lattice_vec_to_comp(const lattice *lat, const double *a, double scale, float *f);
 void lattice_vec_from_comp(const lattice *lat, const float *f, double *a);

@@ -779,7 +779,8 @@ int ckpt_write(const struct sim *s, df_error *e)
         const double *xg, *rg;
         size_t nr;
         relax_preconditioner_geometry(s->solver, &xg, &rg, &nr);
-        if (xg && ((rc = ckpt_add_array(&d, "precond_positions", xg, 3 * lattice_n_nodes(s->lat), e)) ||
+        /* (periodic lattices: the periods of the geometry after the positions, n_dof values) */
+        if (xg && ((rc = ckpt_add_array(&d, "precond_positions", xg, lattice_n_dof(s->lat), e)) ||
                    (rc = ckpt_add_array(&d, "precond_rest", rg, nr, e))))
             goto out;
     }
@@ -892,7 +893,9 @@ static int check_state(const char *path, const ckpt_data *d, const df_params *p,
     ckpt_get_counter(d, "precond_reb_step", &rstep, NULL);
     if ((rc = count_in(path, "precond_reb_step", rstep, -1, sim_n_steps(p), e)))
         return rc;
-    if (!xg != !rg || (xg && rstep < 0) || (xg && (xg->n != 3 * d->n_nodes || rg->n != 9 * d->n_theta)))
+    /* (periodic: the geometry's periods after its positions) */
+    const size_t ndof_g = 3 * d->n_nodes + (p->lattice.boundary_xy == BOUNDARY_PERIODIC ? 2 : 0);
+    if (!xg != !rg || (xg && rstep < 0) || (xg && (xg->n != ndof_g || rg->n != 9 * d->n_theta)))
         return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/precond_positions, precond_rest do not fit the lattice",
                             path);
     if (xg && !all_finite(xg->v, xg->n))

@@ -12,7 +12,14 @@
  * (4 floats: c1 and w of the block c1 I + w w^T), and level 1 is its Galerkin
  * product accumulated in double. On a cracked lattice the spring directions drift
  * away from n0 and K0 becomes a poor model of the Hessian (measured at 50^3, 97 h:
- * 22 -> 11.5 inner PCG iterations). */
+ * 22 -> 11.5 inner PCG iterations).
+ * Periodic lattices (x, y wrap; docs/periodic.md): the operator is the positions'
+ * block at fixed periods (the Newton step preconditions the periods apart). A
+ * periodic axis coarsens to ceil(s/2) nodes, so the period stays whole (w1a), and
+ * keeps >= 3; stencils, transfers and the coarsest assembly wrap through lv_step;
+ * the fine level is a block product (K0's blocks in reference mode) and level 1 is
+ * gathered from the fine rows like the coarser levels; the coarsest grid's null
+ * space is the three translations. */
 #include "solve/mg.h"
 
 #include "lattice/bigmem.h"
@@ -40,6 +47,9 @@ typedef struct mg_level {
     int s[3];
     size_t n;
     int cz[3];    /* axis coarsened between this level and the next */
+    int per[3];   /* axis periodic (x, y of a periodic lattice): node s is node 0, stencils wrap */
+    int pw[3];    /* periodic, coarsened, and s even: the transfer wraps (fine s-1 lies between
+                   * coarse s/2-1 and coarse 0) */
     float *A;     /* levels >= 1: NB blocks of BS per node (single precision: preconditioner only) */
     const float **row; /* levels >= 1: where row I's stencil is read: A + I*NB*BS, or a
                         * shared template row of T while the row equals its class's */
@@ -94,7 +104,8 @@ struct mg_hier {
 typedef struct axis_tab {
     int ns[LAT_MAXROW], si[LAT_MAXROW][2];
     double sw[LAT_MAXROW][2];
-    int nlo[LAT_MAXROW], nhi[LAT_MAXROW];
+    int nn[LAT_MAXROW], ni[LAT_MAXROW][3]; /* fine neighbourhood of coarse I: nn indices (ascending but
+                                            * where a periodic axis wraps) */
     double nw[LAT_MAXROW][3];
 } axis_tab;
 
@@ -132,7 +143,52 @@ static inline int supp1(int f, int cz, int out[2])
     return 2;
 }
 
+/* The same on axis c of level F, periodic axes included. Coarsening of a periodic axis
+ * of s nodes (mg_create): coarse node I at fine 2I, I = 0..ceil(s/2)-1, so the period
+ * stays whole: s even, s/2 coarse cells of two fine ones, and the last fine node s-1
+ * lies between coarse s/2-1 and coarse 0 (pw: the transfer wraps); s odd, (s+1)/2
+ * coarse nodes, the last one at fine s-1, one fine cell from coarse 0 across the seam:
+ * no fine node needs a wrap and the weights are the free axis's (the coarse operator
+ * wraps, from the fine springs across the seam). */
+static inline double w1a(const mg_level *F, int c, int f, int I)
+{
+    if (!F->pw[c])
+        return w1(f, I, F->cz[c]);
+    const int s = F->s[c];
+    int d = f - 2 * I;
+    d = d > s / 2 ? d - s : d < -s / 2 ? d + s : d;
+    return d == 0 ? 1.0 : (d == 1 || d == -1) ? 0.5 : 0.0;
+}
+static inline int supp1a(const mg_level *F, int c, int f, int out[2])
+{
+    const int ns = supp1(f, F->cz[c], out);
+    if (F->pw[c] && ns == 2 && out[1] == F->s[c] / 2)
+        out[1] = 0; /* fine s-1: coarse s/2 is coarse 0 */
+    return ns;
+}
+
+/* Index X + o on axis c of level v: wrapped on a periodic axis, -1 outside a free one
+ * (the one wrap of the coarse stencils, transfers and the coarsest assembly) */
+static inline int lv_step(const mg_level *v, int c, int X, int o)
+{
+    int q = X + o;
+    if (v->per[c])
+        return q < 0 ? q + v->s[c] : q >= v->s[c] ? q - v->s[c] : q;
+    return q >= 0 && q < v->s[c] ? q : -1;
+}
+/* Offset from coarse index P to coarse index J on axis c of level v, -1..1 (periodic
+ * axes keep >= 3 nodes, so the wrapped offset is unambiguous) */
+static inline int lv_off(const mg_level *v, int c, int J, int P)
+{
+    int o = J - P;
+    if (v->per[c])
+        o = o > 1 ? o - v->s[c] : o < -1 ? o + v->s[c] : o;
+    return o;
+}
+
 static int offset_index(int ox, int oy, int oz) { return (ox + 1) + 3 * (oy + 1) + 9 * (oz + 1); }
+
+static inline void geo_block(const mg_hier *h, size_t slot, double B[BS]);
 
 /* Row of the fine reference stiffness K0 at node (X,Y,Z): blocks per offset
  * (intact = 1: as if no spring were broken). */
@@ -152,9 +208,15 @@ static uint32_t fine_row(const mg_hier *h, const struct lattice *L, const int p[
             if (!intact && L->broken[slot])
                 continue;
             int oi = offset_index(sg * o[0], sg * o[1], sg * o[2]);
+            const double *Kd = h->Kd[d];
+            double Bg[BS];
+            if (h->geo) { /* periodic lattices gather level 1 from these rows (build_row_d) */
+                geo_block(h, slot, Bg);
+                Kd = Bg;
+            }
             for (int e = 0; e < BS; e++) {
-                B[oi][e] -= h->Kd[d][e];
-                B[CENTRE][e] += h->Kd[d][e];
+                B[oi][e] -= Kd[e];
+                B[CENTRE][e] += Kd[e];
             }
             mask |= 1u << oi;
         }
@@ -193,8 +255,6 @@ static void make_dinv(const mg_hier *h, const double *row /* NB*BS */, double ks
     Dinv[8] = (D[0] * D[4] - D[1] * D[3]) * id;
 }
 
-static inline void geo_block(const mg_hier *h, size_t slot, double B[BS]);
-
 /* Smoother block of fine node i: the diagonal block of K0, the sum of k n0 n0^T
  * over its intact incident springs (fixed order); in geometry mode the sum of
  * their frozen Hessian blocks. intact = 1 (reference mode): as if no spring were
@@ -211,7 +271,8 @@ static void level0_dinv(mg_hier *h, const struct lattice *L, size_t i, int intac
             int q[3];
             if (!lat_st_far(&L->st, d, sg, p, q, NULL))
                 continue;
-            size_t slot = (size_t)d * L->n + (sg > 0 ? i : (size_t)((long)i - L->off[d]));
+            /* the start node q of a spring that ends at i (i - off[d] on free lattices) */
+            size_t slot = (size_t)d * L->n + (sg > 0 ? i : lat_st_node(&L->st, q[0], q[1], q[2]));
             if (!intact && L->broken[slot])
                 continue;
             double B[BS];
@@ -324,13 +385,16 @@ static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, flo
 /* Row I of level l >= 1 from level l-1 (gather; fixed order). */
 static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, double *Ac)
 {
-    if (l == 1 && h->geo) {
+    /* periodic lattices: level 1 too by the gather below, from the fine rows (the
+     * spring scatter's translation-invariant tables do not wrap); each row a function
+     * of the fine blocks and the broken set, so incremental rows = a full build */
+    if (l == 1 && h->geo && !L->periodic) {
         const int64_t *q = h->A1g + I * NB * BS;
         for (int k = 0; k < NB * BS; k++)
             Ac[k] = (double)q[k] * MG_FIX_INV;
         return;
     }
-    if (l == 1) {
+    if (l == 1 && !L->periodic) {
         const float *m1 = h->M1 + I * NB * BS, *m2 = h->M2 + I * NB * BS;
         for (int q = 0; q < NB * BS; q++)
             Ac[q] = h->k1 * (double)m1[q] + h->k2 * (double)m2[q];
@@ -340,23 +404,23 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
     int P[3];
     lvxyz(C, I, P);
     memset(Ac, 0, sizeof(double) * NB * BS);
-    int lo[3], hi[3];
+    /* the fine neighbourhood of P per axis: 2P-1..2P+1 clipped, wrapped where the
+     * transfer wraps */
+    int nf[3], fl[3][3];
     for (int c = 0; c < 3; c++) {
-        if (F->cz[c]) {
-            lo[c] = 2 * P[c] - 1;
-            hi[c] = 2 * P[c] + 1;
-        } else
-            lo[c] = hi[c] = P[c];
-        if (lo[c] < 0)
-            lo[c] = 0;
-        if (hi[c] > F->s[c] - 1)
-            hi[c] = F->s[c] - 1;
+        nf[c] = 0;
+        for (int f = F->cz[c] ? 2 * P[c] - 1 : P[c]; f <= (F->cz[c] ? 2 * P[c] + 1 : P[c]); f++) {
+            int q = F->pw[c] ? lv_step(F, c, f, 0) : f;
+            if (q >= 0 && q <= F->s[c] - 1)
+                fl[c][nf[c]++] = q;
+        }
     }
     double Bloc[NB][BS];
-    for (int fz = lo[2]; fz <= hi[2]; fz++)
-        for (int fy = lo[1]; fy <= hi[1]; fy++)
-            for (int fx = lo[0]; fx <= hi[0]; fx++) {
-                double wi = w1(fx, P[0], F->cz[0]) * w1(fy, P[1], F->cz[1]) * w1(fz, P[2], F->cz[2]);
+    for (int az = 0; az < nf[2]; az++)
+        for (int ay = 0; ay < nf[1]; ay++)
+            for (int ax = 0; ax < nf[0]; ax++) {
+                const int fx = fl[0][ax], fy = fl[1][ay], fz = fl[2][az];
+                double wi = w1a(F, 0, fx, P[0]) * w1a(F, 1, fy, P[1]) * w1a(F, 2, fz, P[2]);
                 if (wi == 0.0)
                     continue;
                 const double *B = &Bloc[0][0];
@@ -372,18 +436,20 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
                 for (int o = 0; o < NB; o++) {
                     if (!((mask >> o) & 1u))
                         continue;
-                    int j[3] = {fx + o % 3 - 1, fy + (o / 3) % 3 - 1, fz + o / 9 - 1};
-                    if (j[0] < 0 || j[0] >= F->s[0] || j[1] < 0 || j[1] >= F->s[1] || j[2] < 0 || j[2] >= F->s[2])
+                    int j[3] = {lv_step(F, 0, fx, o % 3 - 1), lv_step(F, 1, fy, (o / 3) % 3 - 1),
+                                lv_step(F, 2, fz, o / 9 - 1)};
+                    if (j[0] < 0 || j[1] < 0 || j[2] < 0)
                         continue;
                     const double *Bo = B + o * BS;
                     int sx_[2], sy_[2], sz_[2];
-                    int nx = supp1(j[0], F->cz[0], sx_), ny = supp1(j[1], F->cz[1], sy_), nz = supp1(j[2], F->cz[2], sz_);
+                    int nx = supp1a(F, 0, j[0], sx_), ny = supp1a(F, 1, j[1], sy_), nz = supp1a(F, 2, j[2], sz_);
                     for (int a = 0; a < nz; a++)
                         for (int b = 0; b < ny; b++)
                             for (int cc = 0; cc < nx; cc++) {
-                                double w = wi * w1(j[0], sx_[cc], F->cz[0]) * w1(j[1], sy_[b], F->cz[1]) *
-                                           w1(j[2], sz_[a], F->cz[2]);
-                                int oc = offset_index(sx_[cc] - P[0], sy_[b] - P[1], sz_[a] - P[2]);
+                                double w = wi * w1a(F, 0, j[0], sx_[cc]) * w1a(F, 1, j[1], sy_[b]) *
+                                           w1a(F, 2, j[2], sz_[a]);
+                                int oc = offset_index(lv_off(C, 0, sx_[cc], P[0]), lv_off(C, 1, sy_[b], P[1]),
+                                                      lv_off(C, 2, sz_[a], P[2]));
                                 double *Ao = Ac + oc * BS;
                                 for (int e = 0; e < BS; e++)
                                     Ao[e] += w * Bo[e];
@@ -422,8 +488,9 @@ static int factor_coarsest(mg_hier *h)
             int P[3];
             lvxyz(v, I, P);
             for (int o = 0; o < NB; o++) {
-                int J[3] = {P[0] + o % 3 - 1, P[1] + (o / 3) % 3 - 1, P[2] + o / 9 - 1};
-                if (J[0] < 0 || J[0] >= v->s[0] || J[1] < 0 || J[1] >= v->s[1] || J[2] < 0 || J[2] >= v->s[2])
+                int J[3] = {lv_step(v, 0, P[0], o % 3 - 1), lv_step(v, 1, P[1], (o / 3) % 3 - 1),
+                            lv_step(v, 2, P[2], o / 9 - 1)};
+                if (J[0] < 0 || J[1] < 0 || J[2] < 0)
                     continue;
                 size_t Jn = lvnode(v, J[0], J[1], J[2]);
                 for (int r = 0; r < 3; r++)
@@ -511,10 +578,6 @@ static void solve_coarsest(mg_hier *h, const float *r_in, float *z_out)
 int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
 {
     *out = NULL;
-    /* the hierarchy (trilinear transfer, position classes, the six rigid modes of
-     * the coarsest grid) is built for free sides; periodic lattices use the CG */
-    if (L->periodic)
-        return df_error_set(e, DF_EINPUT, "multigrid: periodic lattices are not supported (relax uses CG there)");
     mg_hier *h = calloc(1, sizeof *h);
     if (!h)
         return df_error_set(e, DF_EMEM, "multigrid: out of memory");
@@ -546,13 +609,20 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     }
     int s[3] = {L->sx, L->sy, L->sz};
     int nl = 0;
+    /* free axes: s -> s/2 + 1 nodes (coarse I at fine 2I, the last one may lie one node
+     * beyond the side), while s > 3. Periodic axes (x, y of a periodic lattice): s ->
+     * ceil(s/2), so the period stays a whole number of coarse cells (w1a), while s >= 5:
+     * a coarse periodic axis keeps >= 3 nodes, so its stencil's offsets -1, 0, 1 stay
+     * three distinct nodes */
     for (;;) {
         mg_level *v = &h->lv[nl];
         memcpy(v->s, s, sizeof s);
         v->n = (size_t)s[0] * s[1] * s[2];
         int any = 0;
         for (int c = 0; c < 3; c++) {
-            v->cz[c] = s[c] > 3;
+            v->per[c] = L->periodic && c < 2;
+            v->cz[c] = v->per[c] ? s[c] >= 5 : s[c] > 3;
+            v->pw[c] = v->per[c] && v->cz[c] && s[c] % 2 == 0;
             any |= v->cz[c];
         }
         nl++;
@@ -560,7 +630,7 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
             break;
         for (int c = 0; c < 3; c++)
             if (v->cz[c])
-                s[c] = s[c] / 2 + 1;
+                s[c] = v->per[c] ? (s[c] + 1) / 2 : s[c] / 2 + 1;
     }
     h->nlev = nl;
     if (nl < 2) { /* no axis has more than 3 nodes: coarsest = assembled fine operator (P = I) */
@@ -568,9 +638,12 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
         h->lv[1].s[1] = h->lv[0].s[1];
         h->lv[1].s[2] = h->lv[0].s[2];
         h->lv[1].n = h->lv[0].n;
+        for (int c = 0; c < 3; c++)
+            h->lv[1].per[c] = h->lv[0].per[c];
         h->nlev = nl = 2;
     }
-    h->lv[nl - 1].cz[0] = h->lv[nl - 1].cz[1] = h->lv[nl - 1].cz[2] = 0;
+    for (int c = 0; c < 3; c++)
+        h->lv[nl - 1].cz[c] = h->lv[nl - 1].pw[c] = 0;
     int fail = 0;
     for (int l = 0; l < nl; l++) {
         mg_level *v = &h->lv[l];
@@ -589,9 +662,17 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
         fail |= !v->Dinv || !v->mark || !v->list || !v->t || !v->r || !v->z || (l > 0 && !v->A);
     }
     scatter_tables(h);
-    h->M1 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
-    h->M2 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
-    fail |= !h->M1 || !h->M2;
+    if (L->periodic) {
+        /* periodic: the fine level is always a block product (lattice_block_residual
+         * wraps; the K0 kernels run on linear offsets), in reference mode with the K0
+         * blocks k n0 n0^T (k0_blocks), and level 1 is gathered from the fine rows */
+        h->G = bigmem_alloc(sizeof(float) * GW * (size_t)LAT_NDIR * L->n);
+        fail |= !h->G;
+    } else {
+        h->M1 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
+        h->M2 = bigmem_alloc(h->lv[1].n * NB * BS * sizeof(float));
+        fail |= !h->M1 || !h->M2;
+    }
     for (int l = 0; l + 1 < nl; l++) {
         h->tab[l] = malloc(3 * sizeof(axis_tab));
         fail |= !h->tab[l];
@@ -603,6 +684,11 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
     h->C = malloc(sizeof(double) * h->nc * h->nc);
     h->cb = malloc(sizeof(double) * 2 * h->nc);
     h->Q = malloc(sizeof(double) * 6 * h->nc);
+    /* the coarsest grid's null space: free sides, the three translations and the three
+     * infinitesimal rotations; periodic x and y, the translations only (with the periods
+     * held fixed, as on the fine level, a rotation strains the springs across the seam;
+     * relax_n_rigid_modes) */
+    const int nmodes = L->periodic ? 3 : 6;
     if (h->Q) { /* translations and infinitesimal rotations at the coarse nodes' lattice positions */
         mg_level *v = &h->lv[nl - 1];
         double scale[3] = {1, 1, 1};
@@ -620,7 +706,7 @@ int mg_create(const struct lattice *L, mg_hier **out, df_error *e)
                     h->Q[k * h->nc + 3 * I + c] = m[k][c];
         }
         h->nq = 0; /* modified Gram-Schmidt, twice */
-        for (int k = 0; k < 6; k++) {
+        for (int k = 0; k < nmodes; k++) {
             double *qk = h->Q + h->nq * h->nc;
             if (h->nq != k)
                 memcpy(qk, h->Q + k * h->nc, sizeof(double) * h->nc);
@@ -703,13 +789,19 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
                     size_t i = lattice_node(L, X, Y, Z);
                     float *g = h->G + (GW * (size_t)d) * n + i; /* by component: g[c n] */
                     const int p[3] = {X, Y, Z};
-                    int q[3];
-                    if (!lat_st_far(&L->st, d, 1, p, q, NULL)) {
+                    int q[3], w[2];
+                    if (!lat_st_far(&L->st, d, 1, p, q, w)) {
                         g[0] = g[n] = g[2 * n] = g[3 * n] = 0.0f;
                         continue;
                     }
-                    const double *xi = h->xg + 3 * i, *xj = h->xg + 3 * (size_t)((long)i + L->off[d]);
+                    /* the far end (i + off[d] on free lattices), its image across a periodic
+                     * seam at the stored periods xg[3n], xg[3n+1] */
+                    const double *xi = h->xg + 3 * i, *xj = h->xg + 3 * lat_st_node(&L->st, q[0], q[1], q[2]);
                     double r0 = xj[0] - xi[0], r1 = xj[1] - xi[1], r2 = xj[2] - xi[2];
+                    if (w[0] | w[1]) {
+                        r0 += w[0] * h->xg[3 * n];
+                        r1 += w[1] * h->xg[3 * n + 1];
+                    }
                     double l2 = r0 * r0 + r1 * r1 + r2 * r2, l = sqrt(l2);
                     if (!(l > 0.0)) { /* coincident ends: direction undefined, keep the reference one */
                         double n2 = (double)(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
@@ -725,6 +817,30 @@ static void geo_blocks(mg_hier *h, const struct lattice *L)
                     g[3 * n] = (float)(c2 * r2);
                 }
         }
+}
+
+/* Periodic lattices in reference mode: the fine level as blocks too, K0's k n0 n0^T
+ * = w w^T with w = sqrt(k) n0 and c1 = 0 (every valid slot; the products mask the
+ * broken ones). */
+static void k0_blocks(mg_hier *h, const struct lattice *L)
+{
+    const size_t n = L->n;
+    for (int d = 0; d < LAT_NDIR; d++) {
+        const int *o = LAT_DIR[d];
+        const double sk = sqrt(L->k[d] / (double)(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]));
+        float *g = h->G + (GW * (size_t)d) * n;
+        int lo[3], hi[3];
+        lat_dir_range(L, d, lo, hi);
+        for (size_t i = 0; i < n; i++) {
+            int p[3];
+            lvxyz(&h->lv[0], i, p);
+            const int ok = p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] && p[2] >= lo[2] &&
+                           p[2] <= hi[2];
+            g[i] = 0.0f;
+            for (int c = 0; c < 3; c++)
+                g[(c + 1) * n + i] = ok ? (float)(sk * o[c]) : 0.0f;
+        }
+    }
 }
 
 static inline void geo_block(const mg_hier *h, size_t slot, double B[BS])
@@ -771,7 +887,9 @@ static void geo_residual(const mg_hier *h, const struct lattice *L, const float 
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
-    if (h->geo) { /* G at the stored geometry; A1g accumulated below, exactly */
+    if (L->periodic) /* G: the geometry's blocks, or K0's; level 1 gathered by build_row */
+        h->geo ? geo_blocks(h, L) : k0_blocks(h, L);
+    else if (h->geo) { /* G at the stored geometry; A1g accumulated below, exactly */
         geo_blocks(h, L);
         memset(h->A1g, 0, sizeof(int64_t) * h->lv[1].n * NB * BS);
     } else if (h->built) { /* first build: calloc'ed already */
@@ -782,7 +900,7 @@ static int full_build(mg_hier *h, const struct lattice *L)
      * six apart never share a row, so each colour runs in parallel; the K0 sums are
      * exact, hence identical in any order; so are the geometry-mode sums (fixed
      * point) */
-    for (int col = 0; col < 6; col++) {
+    for (int col = 0; col < 6 && !L->periodic; col++) {
 #pragma omp parallel for schedule(dynamic, 1)
         for (int Z = col; Z < L->sz; Z += 6)
             for (int d = 0; d < LAT_NDIR; d++) {
@@ -934,16 +1052,22 @@ static int geo_alloc(mg_hier *h, const struct lattice *L, df_error *e)
 {
     if (h->geo)
         return DF_OK;
-    h->G = bigmem_alloc(sizeof(float) * GW * h->nslots);
-    h->A1g = bigmem_alloc(sizeof(int64_t) * h->lv[1].n * NB * BS);
-    h->xg = bigmem_alloc(sizeof(double) * 3 * L->n);
+    /* periodic: G exists already (the K0 blocks) and level 1 needs no A1g; the stored
+     * geometry holds the periods after the positions (n_dof values) */
+    if (!L->periodic) {
+        h->G = bigmem_alloc(sizeof(float) * GW * h->nslots);
+        h->A1g = bigmem_alloc(sizeof(int64_t) * h->lv[1].n * NB * BS);
+    }
+    h->xg = bigmem_alloc(sizeof(double) * L->ndof);
     h->restg = malloc(sizeof(double) * LAT_NDIR * (size_t)L->sz);
-    if (!h->G || !h->A1g || !h->xg || !h->restg) {
-        bigmem_free(h->G);
+    if (!h->G || (!L->periodic && !h->A1g) || !h->xg || !h->restg) {
+        if (!L->periodic) {
+            bigmem_free(h->G);
+            h->G = NULL;
+        }
         bigmem_free(h->A1g);
         bigmem_free(h->xg);
         free(h->restg);
-        h->G = NULL;
         h->A1g = NULL;
         h->xg = h->restg = NULL;
         return df_error_set(e, DF_EMEM, "multigrid: out of memory (geometry mode)");
@@ -960,7 +1084,7 @@ int mg_rebuild_at(mg_hier *h, const struct lattice *L, const double *x, const do
     int rc = geo_alloc(h, L, e);
     if (rc)
         return rc;
-    memcpy(h->xg, x, sizeof(double) * 3 * L->n);
+    memcpy(h->xg, x, sizeof(double) * L->ndof);
     memcpy(h->restg, rest, sizeof(double) * LAT_NDIR * (size_t)L->sz);
     h->built = 0; /* mg_update: full build at the stored geometry */
     return mg_update(h, L, e);
@@ -992,7 +1116,7 @@ static void mark_supp(mg_hier *h, int l, const int p[3])
 {
     mg_level *F = &h->lv[l], *C = &h->lv[l + 1];
     int sx_[2], sy_[2], sz_[2];
-    int nx = supp1(p[0], F->cz[0], sx_), ny = supp1(p[1], F->cz[1], sy_), nz = supp1(p[2], F->cz[2], sz_);
+    int nx = supp1a(F, 0, p[0], sx_), ny = supp1a(F, 1, p[1], sy_), nz = supp1a(F, 2, p[2], sz_);
     for (int a = 0; a < nz; a++)
         for (int b = 0; b < ny; b++)
             for (int c = 0; c < nx; c++)
@@ -1006,7 +1130,8 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
         return DF_OK;
     int rc = DF_OK;
     size_t nchanged = 0;
-    if (!h->built && !h->geo && !h->no_template && L->n_broken <= L->n / 64 + 16) {
+    /* (periodic lattices: no template build, its position classes assume free sides) */
+    if (!h->built && !h->geo && !h->no_template && !L->periodic && L->n_broken <= L->n / 64 + 16) {
         /* first reference build with few broken springs: the intact hierarchy from
          * templates, then the broken springs removed as later breaks would be */
         if (template_build(h, L) != DF_OK)
@@ -1025,8 +1150,10 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e)
             if (h->bflags[s] == L->broken[s])
                 continue;
             int d = (int)(s / L->n);
-            size_t i = s % L->n, j = (size_t)((long)i + L->off[d]);
-            if (h->geo) {
+            size_t i = s % L->n, j = lat_slot_far(L, s, NULL);
+            if (L->periodic) {
+                /* level 1 is gathered (build_row_d): the rows of i's and j's supports */
+            } else if (h->geo) {
                 int p[3];
                 lvxyz(v0, i, p);
                 geo_scatter_at(h, d, p, s, L->broken[s] ? -1.0 : 1.0);
@@ -1118,7 +1245,7 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
 {
     mg_level *v = &h->lv[l];
     if (l == 0) {
-        if (h->geo) {
+        if (h->geo || L->periodic) { /* periodic: G holds K0's blocks in reference mode */
             geo_residual(h, L, NULL, x, y);
             return;
         }
@@ -1138,18 +1265,23 @@ static void apply_A(mg_hier *h, const struct lattice *L, int l, const float *x, 
                                  y + 3 * I);
                     continue;
                 }
+                /* boundary rows: neighbours outside a free side dropped, across a periodic
+                 * seam wrapped (lv_step) */
                 double a0 = 0, a1 = 0, a2 = 0;
                 for (int oz = -1; oz <= 1; oz++) {
-                    if (Z + oz < 0 || Z + oz >= sz)
+                    const int Zn = lv_step(v, 2, Z, oz);
+                    if (Zn < 0)
                         continue;
                     for (int oy = -1; oy <= 1; oy++) {
-                        if (Y + oy < 0 || Y + oy >= sy)
+                        const int Yn = lv_step(v, 1, Y, oy);
+                        if (Yn < 0)
                             continue;
                         for (int ox = -1; ox <= 1; ox++) {
-                            if (X + ox < 0 || X + ox >= sx)
+                            const int Xn = lv_step(v, 0, X, ox);
+                            if (Xn < 0)
                                 continue;
                             const float *B = A + offset_index(ox, oy, oz) * BS;
-                            const float *xv = x + 3 * lvnode(v, X + ox, Y + oy, Z + oz);
+                            const float *xv = x + 3 * lvnode(v, Xn, Yn, Zn);
                             a0 += B[0] * xv[0] + B[1] * xv[1] + B[2] * xv[2];
                             a1 += B[3] * xv[0] + B[4] * xv[1] + B[5] * xv[2];
                             a2 += B[6] * xv[0] + B[7] * xv[1] + B[8] * xv[2];
@@ -1203,7 +1335,7 @@ static void residual(mg_hier *h, const struct lattice *L, int l, const float *r,
 {
     mg_level *v = &h->lv[l];
     if (l == 0) {
-        if (h->geo) {
+        if (h->geo || L->periodic) {
             geo_residual(h, L, r, z, t);
             return;
         }
@@ -1220,22 +1352,22 @@ static void axis_table(const mg_level *F, const mg_level *C, int c, struct axis_
 {
     for (int f = 0; f < F->s[c]; f++) {
         int I[2];
-        t->ns[f] = supp1(f, F->cz[c], I);
+        t->ns[f] = supp1a(F, c, f, I);
         for (int k = 0; k < t->ns[f]; k++) {
             t->si[f][k] = I[k];
-            t->sw[f][k] = w1(f, I[k], F->cz[c]);
+            t->sw[f][k] = w1a(F, c, f, I[k]);
         }
     }
     for (int I = 0; I < C->s[c]; I++) {
         int lo = F->cz[c] ? 2 * I - 1 : I, hi = F->cz[c] ? 2 * I + 1 : I;
-        if (lo < 0)
-            lo = 0;
-        if (hi > F->s[c] - 1)
-            hi = F->s[c] - 1;
-        t->nlo[I] = lo;
-        t->nhi[I] = hi;
-        for (int f = lo; f <= hi; f++)
-            t->nw[I][f - lo] = w1(f, I, F->cz[c]);
+        t->nn[I] = 0;
+        for (int f = lo; f <= hi; f++) {
+            const int q = F->pw[c] ? lv_step(F, c, f, 0) : f; /* clipped on the others */
+            if (q < 0 || q > F->s[c] - 1)
+                continue;
+            t->ni[I][t->nn[I]] = q;
+            t->nw[I][t->nn[I]++] = w1a(F, c, q, I);
+        }
     }
 }
 
@@ -1251,12 +1383,14 @@ static void restrict_(mg_hier *h, int l, const float *rf, float *rc)
             float *out = rc + 3 * lvnode(C, 0, IY, IZ);
             for (int IX = 0; IX < C->s[0]; IX++) {
                 double a0 = 0, a1 = 0, a2 = 0;
-                for (int fz = T[2].nlo[IZ]; fz <= T[2].nhi[IZ]; fz++)
-                    for (int fy = T[1].nlo[IY]; fy <= T[1].nhi[IY]; fy++) {
-                        double wyz = T[1].nw[IY][fy - T[1].nlo[IY]] * T[2].nw[IZ][fz - T[2].nlo[IZ]];
+                for (int kz = 0; kz < T[2].nn[IZ]; kz++)
+                    for (int ky = 0; ky < T[1].nn[IY]; ky++) {
+                        const int fz = T[2].ni[IZ][kz], fy = T[1].ni[IY][ky];
+                        double wyz = T[1].nw[IY][ky] * T[2].nw[IZ][kz];
                         const float *q = rf + es * lvnode(F, 0, fy, fz);
-                        for (int fx = T[0].nlo[IX]; fx <= T[0].nhi[IX]; fx++) {
-                            double w = wyz * T[0].nw[IX][fx - T[0].nlo[IX]];
+                        for (int kx = 0; kx < T[0].nn[IX]; kx++) {
+                            const int fx = T[0].ni[IX][kx];
+                            double w = wyz * T[0].nw[IX][kx];
                             a0 += w * q[es * fx];
                             a1 += w * q[es * fx + cs];
                             a2 += w * q[es * fx + 2 * cs];
@@ -1380,7 +1514,7 @@ size_t mg_bytes(const mg_hier *h)
         if (l > 0)
             b += v->n * (NB * BS * sizeof(float) + sizeof *v->row) + TCLASSES * NB * BS * sizeof(float);
     }
-    if (h->geo) /* + G and the geometry; A1g (8 bytes per entry) takes the place of M1 + M2 */
-        b += h->nslots * GW * sizeof(float) + 3 * h->lv[0].n * sizeof(double);
+    if (h->geo || h->G) /* + G and the geometry; A1g (8 bytes per entry) takes the place of M1 + M2 */
+        b += h->nslots * GW * sizeof(float) + (h->geo ? 3 * h->lv[0].n * sizeof(double) : 0);
     return b;
 }

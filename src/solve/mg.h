@@ -3,7 +3,10 @@
  * removed): Galerkin coarse operators R K0 P with trilinear P, 27-point 3x3-block
  * stencils, block l1-Jacobi smoothing, dense Cholesky on the coarsest grid.
  * The hierarchy is a pure function of the broken set: after breaks only the
- * affected stencil rows are recomputed, by the same code as a full build. */
+ * affected stencil rows are recomputed, by the same code as a full build.
+ * Periodic lattices: the operator of the positions at fixed periods, stencils and
+ * transfers wrapping across the seam (mg.c); the stored geometry of mg_rebuild_at
+ * then holds the periods after the positions (lattice_n_dof values). */
 #ifndef DF_MG_H
 #define DF_MG_H
 
@@ -30,8 +33,8 @@ int mg_update(mg_hier *h, const struct lattice *L, df_error *e);
 int mg_rebuild_at(mg_hier *h, const struct lattice *L, const double *x, const double *rest, df_error *e);
 /* mg_rebuild_at the lattice's current positions and rest lengths. */
 int mg_rebuild_current(mg_hier *h, const struct lattice *L, df_error *e);
-/* The stored geometry (3n positions, LAT_NDIR x sz rest lengths); 0 and NULLs in
- * reference mode. */
+/* The stored geometry (lattice_n_dof positions and periods, LAT_NDIR x sz rest
+ * lengths); 0 and NULLs in reference mode. */
 int mg_geometry(const mg_hier *h, const double **x, const double **rest);
 int mg_is_current(const mg_hier *h);
 /* Reference mode: build the first hierarchy of a lattice with few broken springs

@@ -6,8 +6,25 @@
  * inner CG runs in single precision on vectors stored by component, the layout of
  * the block product and of the multigrid's fine level: it only has to reduce the
  * residual by NEWTON_ETA; gradients, energies and the line search stay double.
- * Box solves use the plain CG of relax.c. Its vectors are the 3n positions: periodic
- * lattices (3n + 2 unknowns, docs/periodic.md) go to the CG of relax.c instead. */
+ * Box solves use the plain CG of relax.c.
+ *
+ * Periodic lattices (3n + 2 unknowns: the positions, then the periods L_x, L_y;
+ * docs/periodic.md): the same Newton iteration and line search over all n_dof
+ * unknowns, and the inner CG runs in the reduced coordinates of relax.c's CG,
+ * x = q + R p, L = S p (R p: the ramp (X/n_x) psc_x p_x e_x + (Y/n_y) psc_y p_y e_y,
+ * S = diag(psc)), on the operator T^T H T with H the frozen 3n + 2 block Hessian
+ * (lattice_block_residual_dof: the seam springs couple positions and periods) and
+ * T = [I R; 0 S]. Why: a step in p is a uniform strain of the layer, which is
+ * (nearly) an eigenvector of H, so T^T H T is block-diagonal up to a coupling of
+ * rank 2, smooth per layer (the layers' different stiffnesses, free top and bottom,
+ * cracks); the preconditioner is block-diagonal accordingly: one V-cycle on the
+ * positions' block (mg.c, periods held fixed, null space the three translations) and
+ * the exact inverse of the 2x2 periods' block (per_block, two products per Newton
+ * step). In the original coordinates a period step would strain the seam springs
+ * only and the block preconditioner would see the stiff seam, not the soft uniform
+ * strain. The Newton step is the same in either coordinates (T is linear); it goes
+ * back through T, loses its mean translation (relax_rigid_mode: 3 modes), and the
+ * line search is over (x, L). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,15 +49,16 @@ static double nt_now(void)
 
 int newton_prepare(relax_solver *s, df_error *e)
 {
-    if (!s->ndx && !(s->ndx = bigmem_alloc(s->n3 * sizeof(double))))
+    /* n_dof: the 3n positions, then the periods on periodic lattices */
+    if (!s->ndx && !(s->ndx = bigmem_alloc(s->ndof * sizeof(double))))
         return df_error_set(e, DF_EMEM, "relax: out of memory (Newton step)");
-    float **v[] = {&s->nr, &s->nz, &s->np, &s->nq, &s->nd};
+    float **v[] = {&s->nr, &s->nz, &s->np, &s->nq, &s->nd, &s->nv};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!*v[i] && !(*v[i] = bigmem_alloc(s->n3 * sizeof(float))))
+        if (!*v[i] && (i < 5 || s->L->periodic) && !(*v[i] = bigmem_alloc(s->ndof * sizeof(float))))
             return df_error_set(e, DF_EMEM, "relax: out of memory (Newton vectors)");
     if (!s->hblk && !(s->hblk = bigmem_alloc(lattice_hess_block_floats(s->L) * sizeof(float))))
         return df_error_set(e, DF_EMEM, "relax: out of memory (frozen Hessian)");
-    if (!s->mg && !s->L->periodic) /* periodic lattices: no multigrid, the CG (relax_newton_region) */
+    if (!s->mg)
         return mg_create(s->L, &s->mg, e);
     return DF_OK;
 }
@@ -181,6 +199,8 @@ static double soa_dot(const struct lattice *L, const float *a, const float *b)
     double s = 0.0;
     for (int Z = 0; Z < L->sz; Z++)
         s += part[Z];
+    for (size_t k = 3 * n; k < L->ndof; k++) /* periodic: the periods' entries */
+        s += (double)a[k] * b[k];
     return s;
 }
 
@@ -214,20 +234,184 @@ static double soa_step(const struct lattice *L, float alpha, const float *q, con
     return sqrt(mx);
 }
 
-/* q = z + beta q */
+/* q = z + beta q (n_dof: the periods' entries too) */
 static void soa_xpby(const struct lattice *L, const float *z, float beta, float *q)
 {
-    const size_t n3 = 3 * L->n;
+    const size_t n3 = L->ndof;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n3; i++)
         q[i] = z[i] + beta * q[i];
 }
 
+/* ---- periodic lattices: the inner CG in reduced coordinates (top of the file) ---- */
+
+/* v += R p on a by-component vector: v_x,i += (X_i/n_x) psc_x p_x, v_y,i += (Y_i/n_y) psc_y p_y */
+static void per_ramp_add(const relax_solver *s, const float p[2], float *v)
+{
+    const struct lattice *L = s->L;
+    const size_t n = L->n;
+    const double ux = s->psc[0] * p[0], uy = s->psc[1] * p[1];
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int Y = 0; Y < L->sy; Y++) {
+            const size_t i0 = lattice_node(L, 0, Y, Z);
+            const float vy = (float)((double)Y / L->sy * uy);
+            for (int X = 0; X < L->sx; X++) {
+                v[i0 + X] += (float)((double)X / L->sx * ux);
+                v[n + i0 + X] += vy;
+            }
+        }
+}
+
+/* a = the ramp's sums of y: sum_i (X_i/n_x) y_x,i, sum_i (Y_i/n_y) y_y,i; per plane, then
+ * in plane order (thread-count independent) */
+static void per_ramp_dot(const relax_solver *s, const float *y, double a[2])
+{
+    const struct lattice *L = s->L;
+    const size_t n = L->n;
+    double part[LAT_MAXROW][2];
+#pragma omp parallel for schedule(static)
+    for (int Z = 0; Z < L->sz; Z++) {
+        double ax = 0.0, ay = 0.0;
+        for (int Y = 0; Y < L->sy; Y++) {
+            const size_t i0 = lattice_node(L, 0, Y, Z);
+            double rx = 0.0, ry = 0.0;
+            for (int X = 0; X < L->sx; X++) {
+                rx += (double)X * y[i0 + X];
+                ry += (double)y[n + i0 + X];
+            }
+            ax += rx;
+            ay += (double)Y * ry;
+        }
+        part[Z][0] = ax;
+        part[Z][1] = ay;
+    }
+    a[0] = a[1] = 0.0;
+    for (int Z = 0; Z < L->sz; Z++)
+        a[0] += part[Z][0], a[1] += part[Z][1];
+    a[0] /= L->sx;
+    a[1] /= L->sy;
+}
+
+/* Hq = T^T H T q, the reduced Hessian (q: n_dof, the periods' entries p last) */
+static void per_hess(relax_solver *s, const float *q, float *Hq)
+{
+    const size_t n3 = s->n3;
+    float *v = s->nv;
+    memcpy(v, q, sizeof(float) * n3);
+    per_ramp_add(s, q + n3, v);
+    v[n3] = (float)(s->psc[0] * q[n3]);
+    v[n3 + 1] = (float)(s->psc[1] * q[n3 + 1]);
+    lattice_block_residual_dof(s->L, s->hblk, NULL, v, Hq);
+    double a[2];
+    per_ramp_dot(s, Hq, a);
+    Hq[n3] = (float)(s->psc[0] * ((double)Hq[n3] + a[0]));
+    Hq[n3 + 1] = (float)(s->psc[1] * ((double)Hq[n3 + 1] + a[1]));
+}
+
+/* The periods' 2x2 block of T^T H T (two products) and its inverse into s->pinv: the
+ * preconditioner's period part. Not positive definite (a degenerate cracked state):
+ * the inverse diagonal of a node's stiffness instead. */
+static void per_block(relax_solver *s)
+{
+    const size_t n3 = s->n3;
+    float *ek = s->np, *y = s->nq;
+    double D[4];
+    for (int k = 0; k < 2; k++) {
+        memset(ek, 0, sizeof(float) * s->ndof);
+        ek[n3 + k] = 1.0f;
+        per_hess(s, ek, y);
+        D[2 * k] = y[n3];
+        D[2 * k + 1] = y[n3 + 1];
+    }
+    const double off = 0.5 * (D[1] + D[2]), det = D[0] * D[3] - off * off;
+    if (D[0] > 0.0 && D[3] > 0.0 && det > 0.0 && isfinite(det)) {
+        s->pinv[0] = D[3] / det;
+        s->pinv[1] = s->pinv[2] = -off / det;
+        s->pinv[3] = D[0] / det;
+    } else {
+        const double kd = 2.0 * s->L->k[0] + 4.0 * s->L->k[3];
+        s->pinv[0] = s->pinv[3] = 1.0 / (kd > 0 ? kd : 1.0);
+        s->pinv[1] = s->pinv[2] = 0.0;
+    }
+}
+
+/* The inner CG's operator and preconditioner: free lattices, H and one V-cycle;
+ * periodic ones, T^T H T and diag(V-cycle, periods' block^-1) */
+static void inner_hess(relax_solver *s, const float *q, float *Hq)
+{
+    if (s->L->periodic)
+        per_hess(s, q, Hq);
+    else
+        lattice_block_residual(s->L, s->hblk, NULL, q, Hq);
+}
+
+static void inner_precond(relax_solver *s, const float *r, float *z)
+{
+    mg_apply_f(s->mg, s->L, r, z);
+    if (s->L->periodic) {
+        const size_t n3 = s->n3;
+        const double r0 = r[n3], r1 = r[n3 + 1];
+        z[n3] = (float)(s->pinv[0] * r0 + s->pinv[1] * r1);
+        z[n3 + 1] = (float)(s->pinv[2] * r0 + s->pinv[3] * r1);
+    }
+}
+
+/* periodic: soa_step's update of the periods' entries; returns their residual as a
+ * force per node, the outer residual's weighting (region tail_w, lattice_period_residual)
+ * in reduced units (dE/dp = psc dE/dL at equilibrium of the positions) */
+static double per_step_tail(const relax_solver *s, const region *R, float alpha, const float *q, const float *Hq,
+                            float *dx, float *r)
+{
+    const size_t n3 = s->n3;
+    double mx = 0.0;
+    for (int k = 0; k < 2; k++) {
+        dx[n3 + k] += alpha * q[n3 + k];
+        r[n3 + k] -= alpha * Hq[n3 + k];
+        double f = fabs(R->tail_w[k] / s->psc[k] * r[n3 + k]);
+        if (isnan(f) || f > mx)
+            mx = f;
+    }
+    return mx;
+}
+
+/* periodic: r's periods' entries = -(T^T g)_p = -psc (dE/dL + R^T dE/dx), g node by node */
+static void per_rhs(const relax_solver *s, const double *g, float *r)
+{
+    const struct lattice *L = s->L;
+    double a[2] = {0.0, 0.0};
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int Y = 0; Y < L->sy; Y++)
+            for (int X = 0; X < L->sx; X++) {
+                const double *gi = g + 3 * lattice_node(L, X, Y, Z);
+                a[0] += (double)X / L->sx * gi[0];
+                a[1] += (double)Y / L->sy * gi[1];
+            }
+    for (int k = 0; k < 2; k++)
+        r[s->n3 + k] = (float)(-s->psc[k] * (g[s->n3 + k] + a[k]));
+}
+
+/* periodic: the step (dq, dp) -> (dx, dL) = T (dq, dp); dx holds dq on entry */
+static void per_step_back(const relax_solver *s, const float *dpf, double *dx)
+{
+    const struct lattice *L = s->L;
+    const double ux = s->psc[0] * dpf[0], uy = s->psc[1] * dpf[1];
+    for (int Z = 0; Z < L->sz; Z++)
+        for (int Y = 0; Y < L->sy; Y++)
+            for (int X = 0; X < L->sx; X++) {
+                double *di = dx + 3 * lattice_node(L, X, Y, Z);
+                di[0] += (double)X / L->sx * ux;
+                di[1] += (double)Y / L->sy * uy;
+            }
+    dx[s->n3] = ux;
+    dx[s->n3 + 1] = uy;
+}
+
 int relax_newton_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e)
 {
     struct lattice *L = s->L;
-    /* windows, and periodic lattices (no multigrid for them yet: mg_create): the CG */
-    if (!region_is_full(R, L) || L->periodic)
+    /* windows: the CG */
+    if (!region_is_full(R, L))
         return relax_cg_region(s, R, opt, st, e);
     int rc = newton_prepare(s, e);
     if (rc)
@@ -269,17 +453,21 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
          * (bench/RESULTS.md, 2026-12-15) */
         t0 = nt_now();
         lattice_hess_blocks(L, x, s->hblk);
+        if (L->periodic)
+            per_block(s);
         s->prof[2] += nt_now() - t0;
         lattice_vec_to_comp(L, g, -1.0, r);
-        memset(dxf, 0, sizeof(float) * s->n3);
+        if (L->periodic)
+            per_rhs(s, g, r);
+        memset(dxf, 0, sizeof(float) * s->ndof);
         t0 = nt_now();
-        mg_apply_f(s->mg, L, r, z);
+        inner_precond(s, r, z);
         s->prof[1] += nt_now() - t0;
-        memcpy(q, z, sizeof(float) * s->n3);
+        memcpy(q, z, sizeof(float) * s->ndof);
         double rz = soa_dot(L, r, z);
         for (int k = 0; k < NEWTON_KMAX; k++) {
             t0 = nt_now();
-            lattice_block_residual(L, s->hblk, NULL, q, Hq);
+            inner_hess(s, q, Hq);
             s->prof[2] += nt_now() - t0;
             nge++;
             double qHq = soa_dot(L, q, Hq);
@@ -288,22 +476,29 @@ int relax_newton_region(relax_solver *s, const region *R, const relax_options *o
                  * preconditioner: truncate (Steihaug); on the first iteration take the
                  * preconditioned steepest-descent direction */
                 if (k == 0 && rz > 0.0)
-                    memcpy(dxf, z, sizeof(float) * s->n3);
+                    memcpy(dxf, z, sizeof(float) * s->ndof);
                 break;
             }
             double alpha = rz / qHq;
             double rmax = soa_step(L, (float)alpha, q, Hq, dxf, r);
+            if (L->periodic) {
+                double rp = per_step_tail(s, R, (float)alpha, q, Hq, dxf, r);
+                if (isnan(rp) || rp > rmax)
+                    rmax = rp;
+            }
             inner++;
             if (rmax <= inner_tol)
                 break;
             t0 = nt_now();
-            mg_apply_f(s->mg, L, r, z);
+            inner_precond(s, r, z);
             s->prof[1] += nt_now() - t0;
             double rz_new = soa_dot(L, r, z);
             soa_xpby(L, z, (float)(rz_new / rz), q);
             rz = rz_new;
         }
         lattice_vec_from_comp(L, dxf, dx);
+        if (L->periodic)
+            per_step_back(s, dxf + s->n3, dx);
         remove_rigid(L, x, dx);
         double gp = region_dot(R, g, dx);
         int ok = 0;
@@ -376,14 +571,13 @@ void newton_free(relax_solver *s)
     bigmem_free(s->np);
     bigmem_free(s->nq);
     bigmem_free(s->nd);
+    bigmem_free(s->nv);
     bigmem_free(s->ndx);
     bigmem_free(s->hblk);
 }
 
 int relax_refresh_preconditioner(relax_solver *s, df_error *e)
 {
-    if (s->L->periodic)
-        return DF_OK; /* no multigrid on periodic lattices */
     int rc = newton_prepare(s, e);
     return rc ? rc : mg_rebuild_current(s->mg, s->L, e);
 }
@@ -398,8 +592,6 @@ void relax_preconditioner_geometry(const relax_solver *s, const double **x, cons
 
 int relax_restore_preconditioner(relax_solver *s, const double *x, const double *rest, df_error *e)
 {
-    if (s->L->periodic) /* no multigrid there: a checkpoint that stores its geometry is not ours */
-        return df_error_set(e, DF_EINPUT, "relax: a stored multigrid geometry, but periodic lattices have no multigrid");
     int rc = newton_prepare(s, e);
     return rc ? rc : mg_rebuild_at(s->mg, s->L, x, rest, e);
 }

@@ -16,8 +16,10 @@ struct relax_solver {
     double *g, *gt, *d, *x0;         /* CG work vectors (ndof) */
     float *bw;                       /* window inner CG vectors (boxnewton.c; grown to the largest window) */
     size_t bw_cap;                   /* floats in bw */
-    float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (3n, by component; newton_prepare) */
-    double *ndx;                     /* the Newton step (3n, node by node) */
+    float *nr, *nz, *np, *nq, *nd;   /* Newton inner CG vectors (ndof: 3n by component, then the periods) */
+    float *nv;                       /* periodic: the inner CG's T q (ndof; newton.c) */
+    double pinv[4];                  /* periodic: inverse of the periods' 2x2 block of the reduced Hessian */
+    double *ndx;                     /* the Newton step (ndof, node by node, then the periods) */
     float *hblk;                     /* Hessian blocks frozen per Newton step (lattice_hess_blocks) */
     struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
     long last_inner;                 /* inner CG iterations of the last solve */
