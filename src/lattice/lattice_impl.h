@@ -103,8 +103,9 @@ void lat_kernel_blocks_box(const struct lattice *L, const float *Gb, const float
                            const int lo[3], const int hi[3]);
 
 /* The kernels below run on linear node offsets over whole rows and planes (the
- * multigrid's and the Newton step's): free lattices only (stencil.h,
- * lat_st_row_inside); lat_kernel and lat_kernel_blocks serve periodic ones too. */
+ * multigrid's fine level on free lattices): free lattices only (stencil.h,
+ * lat_st_row_inside); lat_kernel, lat_kernel_blocks and lattice_block_residual(_dof)
+ * serve periodic ones too. */
 /* y = K0 u (reference stiffness), gather form, full lattice. */
 void lat_k0_apply(const struct lattice *L, const double *u, double *y);
 /* y = r - K0 u in one pass (r = NULL: y = K0 u); y must not alias r or u. */

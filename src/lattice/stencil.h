@@ -64,10 +64,11 @@ static inline int lat_st_far(const lat_stencil *S, int d, int sg, const int p[3]
 }
 
 /* The rule without wrapping, for the kernels that run on linear node offsets over
- * whole rows and planes (K0, the frozen-block gather, the multigrid): 1 if the row
- * (Y + sg dY, Z + sg dZ), resp. the column X + sg dX, of direction d's neighbour is
- * inside the node array. Those kernels serve free lattices only (mg_create and
- * the Newton solver refuse periodic ones). */
+ * whole rows and planes (the K0 kernels, the free lattice's frozen-block product): 1 if
+ * the row (Y + sg dY, Z + sg dZ), resp. the column X + sg dX, of direction d's
+ * neighbour is inside the node array. Those kernels serve free lattices only; on
+ * periodic ones the block product runs on lat_st_row_segs and the multigrid's fine
+ * level is a block product (K0's blocks in reference mode). */
 static inline int lat_st_row_inside(const lat_stencil *S, int d, int sg, int Y, int Z)
 {
     const int Yn = Y + sg * LAT_DIR[d][1], Zn = Z + sg * LAT_DIR[d][2];
