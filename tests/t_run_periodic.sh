@@ -3,7 +3,8 @@
 # (lattice.boundary_xy = periodic, elastic.relax = exact; docs/periodic.md): springs
 # across the seam break, no intact spring is over F_c at the snapshots, the cracks
 # stay inside the periodic index ranges; SIGTERM + resume gives every output bit for
-# bit (the periods are in the checkpoint; resume --relax fast refused); 1 and 2
+# bit (the periods are in the checkpoint, and in the stored geometry of the global
+# solves' multigrid; resume --relax fast refused); 1 and 2
 # threads agree; an ensemble of periodic members runs; the VTK snapshot
 # reads back; polygons (cells wrap: none touches a side) and figures run on it;
 # certified gives the exact run; fast is refused on periodic lattices (exit 2, one
@@ -52,6 +53,10 @@ for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nod
 done
 [ $same = 1 ] && [ $rc -eq 6 ] && ok "SIGTERM (exit $rc) + resume: outputs bit for bit" || bad "resume (first leg exit $rc)"
 h5dump -d /arrays/periods "$T/b/checkpoint.h5" > /dev/null 2>&1 && ok "checkpoint holds arrays/periods" || bad "no periods in the checkpoint"
+# the current-Hessian multigrid (the run switches to it at 73.5 h): its stored geometry
+# holds the periods after the positions, 3n + 2 = 3 * 8 * 8 * 9 + 2 values
+h5dump -H -d /arrays/precond_positions "$T/b/checkpoint.h5" 2> /dev/null | grep -q 'SIMPLE { ( 1730 )' \
+    && ok "checkpoint holds the multigrid geometry with the periods (1730 values)" || bad "arrays/precond_positions"
 
 "$D" run $P -s run.threads=1 -o "$T/c" > "$T/log" 2>&1 && cmp -s "$T/a/cracks.tsv" "$T/c/cracks.tsv" \
     && ok "1 and 2 threads: the same cracks.tsv" || bad "thread count changes the run"
