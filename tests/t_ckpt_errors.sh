@@ -17,7 +17,8 @@ have_h5py=0
 $PY -c 'import h5py' 2>/dev/null && have_h5py=1
 
 # an interrupted run: checkpoint of an unfinished run
-$DRYFRAC run $P -o "$T/base" 2>"$T/base.err" & pid=$!
+# (DRYFRAC_SLOW_AFTER_H: the run slows down after 2 h, so it cannot finish before the signal under load)
+DRYFRAC_SLOW_AFTER_H=2 $DRYFRAC run $P -o "$T/base" 2>"$T/base.err" & pid=$!
 i=0
 while [ "$(cat "$T/base/depth_stats.tsv" 2>/dev/null | wc -l)" -le 150 ] && [ $i -lt 2000 ]; do sleep 0.01; i=$((i+1)); done
 kill -TERM $pid; wait $pid; rc=$?

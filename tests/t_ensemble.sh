@@ -81,7 +81,7 @@ fi
 
 # interrupted and continued: SIGTERM while member 2 runs, then the same command again
 d="$T/again"
-$DRYFRAC ensemble $P $E -o "$d" > "$T/again.out" 2>&1 & pid=$!
+DRYFRAC_SLOW_AFTER_H=4 $DRYFRAC ensemble $P $E -o "$d" > "$T/again.out" 2>&1 & pid=$! # (slowed: the signal arrives before the end under load)
 i=0; m2="$d/water.d_g=0.100/seed=2/depth_stats.tsv"
 while [ "$(cat "$m2" 2>/dev/null | wc -l)" -le 120 ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done
 kill -TERM $pid; wait $pid; rc=$?
@@ -94,7 +94,7 @@ same_tree "$T/serial" "$d" "interrupted + re-run vs serial"
 
 # interrupted and continued with `dryfrac resume DIR`
 d="$T/res"
-$DRYFRAC ensemble $P $E -o "$d" > "$T/res.out" 2>&1 & pid=$!
+DRYFRAC_SLOW_AFTER_H=4 $DRYFRAC ensemble $P $E -o "$d" > "$T/res.out" 2>&1 & pid=$!
 i=0; m3="$d/water.d_g=0.050/seed=1/depth_stats.tsv"
 while [ "$(cat "$m3" 2>/dev/null | wc -l)" -le 60 ] && [ $i -lt 4000 ]; do sleep 0.01; i=$((i+1)); done
 kill -TERM $pid; wait $pid

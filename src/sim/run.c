@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -57,6 +58,8 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     s->ckpt_t_h = -1.0;
     const char *hook = getenv("DRYFRAC_STOP_AT_BREAK");
     s->test_stop_break = hook ? atol(hook) : 0;
+    const char *slow = getenv("DRYFRAC_SLOW_AFTER_H");
+    s->test_slow_h = slow ? atof(slow) : 0.0;
     s->p = *p;
     strcpy(s->dir, dir);
     /* one writer per run directory: a second run/resume on it would truncate or
@@ -447,6 +450,11 @@ int sim_run(struct sim *s, df_error *e)
         }
         if ((rc = sim_step(s, e)))
             return rc;
+        if (s->test_slow_h > 0 && s->t_h >= s->test_slow_h) {
+            /* a signal sent after the tests saw some output arrives before the end */
+            struct timespec ts = {0, 50000000L};
+            nanosleep(&ts, NULL);
+        }
         int due = 0;
         if (p->run.checkpoint_every_h > 0 && s->t_h + T_EPS >= (double)s->next_ckpt * p->run.checkpoint_every_h) {
             due = 1;

@@ -59,6 +59,7 @@ struct sim {
     double last_ckpt_wall;    /* [runtime] wall clock of the last checkpoint (progress_now) */
     double ckpt_t_h;          /* [runtime] simulated time of the checkpoint on disk (-1: none yet) */
     long test_stop_break;     /* [runtime] test hook DRYFRAC_STOP_AT_BREAK=n: raise *stop at the n-th cascade break */
+    double test_slow_h;       /* [runtime] test hook DRYFRAC_SLOW_AFTER_H=h: 50 ms of wall time per step from h on (outputs unchanged; interrupt tests) */
 
     /* per-layer crack counters (layer of a spring = min(Z, Z+dZ), its upper end) */
     int n_layers;             /* [derived] N_z + 1 */
