@@ -378,15 +378,8 @@ static double per_step_tail(const relax_solver *s, const region *R, float alpha,
 /* periodic: r's periods' entries = -(T^T g)_p = -psc (dE/dL + R^T dE/dx), g node by node */
 static void per_rhs(const relax_solver *s, const double *g, float *r)
 {
-    const struct lattice *L = s->L;
-    double a[2] = {0.0, 0.0};
-    for (int Z = 0; Z < L->sz; Z++)
-        for (int Y = 0; Y < L->sy; Y++)
-            for (int X = 0; X < L->sx; X++) {
-                const double *gi = g + 3 * lattice_node(L, X, Y, Z);
-                a[0] += (double)X / L->sx * gi[0];
-                a[1] += (double)Y / L->sy * gi[1];
-            }
+    double a[2];
+    relax_period_moments(s, g, a);
     for (int k = 0; k < 2; k++)
         r[s->n3 + k] = (float)(-s->psc[k] * (g[s->n3 + k] + a[k]));
 }

@@ -88,11 +88,10 @@ int relax_stop_energy(double E_new, double E_old, double tol)
  * ~n_x times more iterations to carry a period change through the lattice). The
  * gradient in (q, p): dE/dq = dE/dx, dE/dp = psc (dE/dL + sum_i (X_i/n_x) dE/dx_i). */
 
-/* g's tail (dE/dL at fixed x) -> dE/dp; or back (inverse = 1) */
-static void per_pull(const relax_solver *s, double *g, int inverse)
+void relax_period_moments(const relax_solver *s, const double *g, double a[2])
 {
     const struct lattice *L = s->L;
-    double a[2] = {0.0, 0.0};
+    a[0] = a[1] = 0.0;
     for (int Z = 0; Z < L->sz; Z++)
         for (int Y = 0; Y < L->sy; Y++)
             for (int X = 0; X < L->sx; X++) {
@@ -100,6 +99,13 @@ static void per_pull(const relax_solver *s, double *g, int inverse)
                 a[0] += (double)X / L->sx * gi[0];
                 a[1] += (double)Y / L->sy * gi[1];
             }
+}
+
+/* g's tail (dE/dL at fixed x) -> dE/dp; or back (inverse = 1) */
+static void per_pull(const relax_solver *s, double *g, int inverse)
+{
+    double a[2];
+    relax_period_moments(s, g, a);
     for (int k = 0; k < 2; k++)
         g[s->n3 + k] = inverse ? g[s->n3 + k] / s->psc[k] - a[k] : s->psc[k] * (g[s->n3 + k] + a[k]);
 }

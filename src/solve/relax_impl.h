@@ -26,6 +26,9 @@ struct relax_solver {
     double prof[4];                  /* last FAST solve: seconds in mg_update, V-cycles, H v, line-search gradients */
 };
 
+/* periodic: a[k] = sum_i (X_i / n_x, Y_i / n_y)_k dE/dx_i,k over the nodes (g node by
+ * node): the positions' share of the periods' gradient in the reduced coordinates. */
+void relax_period_moments(const relax_solver *s, const double *g, double a[2]);
 int relax_cg_region(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
 /* Newton-CG on the free nodes of a window (boxnewton.c); nonlinear CG fallback. */
 int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt, relax_stats *st, df_error *e);
