@@ -6,6 +6,9 @@
  * usage: bench_fast_verify N_xy N_z t_end_h [seed] [amp_shell] [decay_len] [tol_decision] [decay_pow] [dump_file]
  * dump_file: one calibration line per checked spring near the threshold, for
  * bench/fit_fast_bound.py (fracture.c, dump_calibration).
+ * DRYFRAC_VERIFY_PERIODIC=1 in the environment: a laterally periodic lattice
+ * (lattice.boundary_xy = periodic; docs/periodic.md), the invariant's equilibrium
+ * then includes the periods.
  * prints: decisions checked, wrong beyond the bound, max |f_exact - f| / estimate
  * (must stay < 1), max |f_exact - f| / F_c, invariant violations. */
 #include <math.h>
@@ -38,6 +41,10 @@ int main(int argc, char **argv)
     p.run.n_vtk_times = 0;
     p.run.checkpoint_every_h = 0;
     p.elastic.relax = RELAX_FAST;
+    const char *per_env = getenv("DRYFRAC_VERIFY_PERIODIC");
+    const int periodic = per_env && atoi(per_env) != 0;
+    if (periodic)
+        p.lattice.boundary_xy = BOUNDARY_PERIODIC;
     struct sim *s;
     char dir[64]; /* per process: several checks may run at once */
     snprintf(dir, sizeof dir, "/tmp/dryfrac_fast_verify.%ld", (long)getpid());
@@ -64,7 +71,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", e.msg);
         return 1;
     }
-    const size_t n3 = 3 * lattice_n_nodes(s->lat);
+    const size_t n3 = lattice_n_dof(s->lat); /* positions, and the periods on a periodic lattice */
     double *keep = malloc(n3 * sizeof *keep);
     long inv_viol = 0, steps = 0;
     double inv_max = 0;
@@ -90,15 +97,16 @@ int main(int argc, char **argv)
         steps++;
     }
     const frac_stats *fs = frac_get_stats(s->frac);
-    printf("%dx%dx%d to %g h seed %llu amp_shell %g decay_len %g decay_pow %g tol_decision %g\n", nxy, nxy, nz,
-           p.time.t_end_h, (unsigned long long)p.run.seed, o.amp_shell, o.decay_len, o.decay_pow, p.elastic.tol_decision);
+    printf("%dx%dx%d%s to %g h seed %llu amp_shell %g decay_len %g decay_pow %g tol_decision %g\n", nxy, nxy, nz,
+           periodic ? " periodic" : "", p.time.t_end_h, (unsigned long long)p.run.seed, o.amp_shell, o.decay_len, o.decay_pow, p.elastic.tol_decision);
     printf("breaks %ld checks %ld wrong_beyond_bound %ld max_err/estimate: within 3 eps of the threshold %.3f, within 0.3 F_c "
            "%.3f; max_err/F_c (within 3 eps) %.4g\n",
            fs->breaks, fs->verify_checks, fs->verify_tol_viol, fs->verify_max_ratio_comp, fs->verify_max_ratio,
            fs->verify_max_err / p.elastic.F_c);
     printf("steps %ld invariant_violations %ld max(f/F_c - 1) at tol_force equilibrium %.4g\n", steps, inv_viol,
            inv_max);
-    printf("window solves %ld tile fixes %ld global solves %ld\n", fs->relax_box, fs->tile_fixes, fs->relax_global);
+    printf("window solves %ld tile fixes %ld global solves %ld (need %ld cap %ld size/seam %ld)\n", fs->relax_box,
+           fs->tile_fixes, fs->relax_global, fs->global_need, fs->global_cap, fs->global_size);
     free(keep);
     if (o.verify_dump)
         fclose(o.verify_dump);

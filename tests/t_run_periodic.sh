@@ -4,11 +4,13 @@
 # across the seam break, no intact spring is over F_c at the snapshots, the cracks
 # stay inside the periodic index ranges; SIGTERM + resume gives every output bit for
 # bit (the periods are in the checkpoint, and in the stored geometry of the global
-# solves' multigrid; resume --relax fast refused); 1 and 2
+# solves' multigrid); 1 and 2
 # threads agree; an ensemble of periodic members runs; the VTK snapshot
 # reads back; polygons (cells wrap: none touches a side) and figures run on it;
-# certified gives the exact run; fast is refused on periodic lattices (exit 2, one
-# line, nothing written).
+# certified gives the exact run; fast (the default rule) runs on periodic lattices:
+# 1 and 2 threads agree bit for bit, SIGTERM + resume gives the uninterrupted run's
+# outputs, springs across the seam break, and no intact spring is over
+# F_c (1 + tol_decision) at the snapshots.
 set -u
 D=${DRYFRAC:-build/dryfrac}
 PY=/usr/bin/python3
@@ -42,10 +44,6 @@ while [ $i -lt 200 ] && [ "$({ wc -l < "$T/b/cracks.tsv"; } 2> /dev/null || echo
 kill -TERM $pid 2> /dev/null
 wait $pid
 rc=$?
-"$D" resume "$T/b" --relax fast > "$T/out" 2> "$T/err"
-rr=$?
-[ $rr -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && ok "resume --relax fast refused on periodic: $(cat "$T/err")" \
-    || { bad "resume --relax fast: rc $rr"; cat "$T/err"; }
 "$D" resume "$T/b" > "$T/log2" 2>&1 || { bad "resume"; cat "$T/log2"; }
 same=1
 for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
@@ -85,8 +83,34 @@ fi
 # (tests/test_periodic_cascade.c has windows off the seam, every decision verified)
 "$D" run $P0 -s elastic.relax=certified -o "$T/cert" > "$T/log" 2>&1 && cmp -s "$T/a/cracks.tsv" "$T/cert/cracks.tsv" \
     && ok "relax = certified: the exact run's cracks.tsv" || bad "certified differs from exact"
-"$D" run $P0 -s elastic.relax=fast -o "$T/r_fast" > "$T/out" 2> "$T/err"
+
+# fast on periodic lattices (docs/periodic.md): 12 x 12 x 8, windows off the seam exist
+PF="-s lattice.N_x=12 -s lattice.N_y=12 -s lattice.N_z=8 -s lattice.boundary_xy=periodic -s elastic.relax=fast
+    -s time.t_end_h=150 -s run.vtk_times=100,150 -s run.progress=off"
+"$D" run $PF -s run.threads=2 -o "$T/fa" > "$T/log" 2>&1 || { bad "fast periodic run"; cat "$T/log"; exit 1; }
+nf=$(($(wc -l < "$T/fa/cracks.tsv") - 1))
+awk -F'\t' 'NR > 1 { if (($3 == 11 && $6 == 1) || ($4 == 11 && $7 == 1) || ($4 == 0 && $7 == -1)) seam++ }
+            END { printf "  %d seam springs broken\n", seam; exit seam == 0 }' "$T/fa/cracks.tsv" \
+    && ok "relax = fast: $nf breaks, springs across the seam among them" || bad "fast: no seam breaks"
+for t in 100 150; do
+    awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i }
+                NR > 1 && $c["broken"] == 0 && $c["force_over_Fc"] > m { m = $c["force_over_Fc"] }
+                END { printf "  fast, t = '$t' h: max intact force %.4f F_c\n", m; exit !(m <= 1.01) }' "$T/fa/springs_$t.tsv" \
+        && ok "fast, t = $t h: no intact spring over F_c (1 + tol_decision)" || bad "fast, t = $t h: a spring over the bound"
+done
+"$D" run $PF -s run.threads=1 -o "$T/fc" > "$T/log" 2>&1 && cmp -s "$T/fa/cracks.tsv" "$T/fc/cracks.tsv" \
+    && ok "fast: 1 and 2 threads give the same cracks.tsv" || bad "fast: thread count changes the run"
+"$D" run $PF -s run.threads=2 -s run.checkpoint_every_h=7 -o "$T/fb" > "$T/log" 2>&1 &
+pid=$!
+i=0
+while [ $i -lt 300 ] && [ "$({ wc -l < "$T/fb/cracks.tsv"; } 2> /dev/null || echo 0)" -lt $((nf / 2)) ]; do sleep 0.1; i=$((i + 1)); done
+kill -TERM $pid 2> /dev/null
+wait $pid
 rc=$?
-[ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -e "$T/r_fast" ] && ok "relax = fast refused: $(cat "$T/err")" \
-    || { bad "relax = fast on periodic: rc $rc"; cat "$T/err"; }
+"$D" resume "$T/fb" > "$T/log2" 2>&1 || { bad "fast resume"; cat "$T/log2"; }
+same=1
+for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
+    cmp -s "$T/fa/$f" "$T/fb/$f" || { same=0; echo "  $f differs"; }
+done
+[ $same = 1 ] && [ $rc -eq 6 ] && ok "fast: SIGTERM (exit $rc) + resume: outputs bit for bit" || bad "fast resume (first leg exit $rc)"
 exit $fail

@@ -39,7 +39,17 @@ struct frac_state {
     double *tile_m, *tile_r;
     size_t *tile_s;
     double *tile_w; /* amp_shell x decay, by tile distance (tile_error) */
+    int *tile_kx, *tile_ky; /* ntx^2, nty^2: tile distance k per axis pair (wrapped, conservative, on periodic lattices) */
     double R_bg;
+    /* periodic lattices only (gxy NULL on free ones): the periods' generalised gradient
+     * G = dE/dL + sum_i (X_i/N_x) dE/dx_i (x; likewise y), the gradient along the uniform
+     * strain of the layer (relax.c's reduced coordinates), kept from the cached node
+     * gradients: gxy (x, y components of dE/dx per node), mom (the sum), dEdL (the seam
+     * springs' part), G0 (G after the last global solve); R_per: |G - G0| per node of
+     * the section (the units of lattice_period_residual) */
+    double *gxy;
+    double mom[2], dEdL[2], G0[2], G0_keep[2];
+    double R_per;
     frac_stats st;
 };
 
@@ -48,6 +58,29 @@ struct frac_state {
 /* The node distance between two tiles k tiles apart along an axis: the gap
  * between their nearest nodes (0 for the same tile). */
 static inline int tile_gap_k(int k) { return k ? (k - 1) * FRAC_TILE + 1 : 0; }
+
+/* The tile distance k along an axis of s nodes between tiles i and j: |i - j| on a
+ * free axis; on a periodic one the largest k whose gap tile_gap_k(k) does not exceed
+ * the true minimal periodic node gap between the two tiles (brute force over their
+ * nodes: with s not a multiple of FRAC_TILE the last tile is short, and the gap across
+ * the seam is then not a multiple of the tile size). So the wrapped estimate never
+ * uses a larger distance (a smaller weight) than the true one. */
+static int tile_axis_k(int i, int j, int s, int periodic)
+{
+    if (!periodic)
+        return i > j ? i - j : j - i;
+    int gmin = s;
+    const int i1 = (i + 1) * FRAC_TILE < s ? (i + 1) * FRAC_TILE : s, j1 = (j + 1) * FRAC_TILE < s ? (j + 1) * FRAC_TILE : s;
+    for (int a = i * FRAC_TILE; a < i1; a++)
+        for (int b = j * FRAC_TILE; b < j1; b++) {
+            int g = a > b ? a - b : b - a;
+            if (s - g < g)
+                g = s - g;
+            if (g < gmin)
+                gmin = g;
+        }
+    return gmin == 0 ? 0 : 1 + (gmin - 1) / FRAC_TILE;
+}
 
 static inline size_t node_at(const frac_state *f, int X, int Y, int Z)
 {
@@ -111,6 +144,12 @@ void frac_options_from_params(frac_options *o, const df_params *p)
      * 0.71 / 0.76) keep less of it far away, where larger lattices put more shells */
     o->amp_global = 3.0;
     o->amp_shell = 3.0;
+    /* periodic lattices: the periods' residual P (a mean lateral stress, as a force per
+     * node of the section) like R_bg — a period error is a uniform strain, as smooth
+     * as what a global solve leaves; checked with the verify mode on periodic
+     * lattices (bench/RESULTS.md, 2026-12-20 "fast on periodic lattices"). A term
+     * above eps/4 asks for a global solve (decide_fast). */
+    o->amp_period = 3.0;
     o->decay_len = 3.0;
     o->decay_pow = 0.4;
     /* the cost knobs of the fast rule (none changes what a decision guarantees), from
@@ -182,12 +221,25 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     f->tile_s = malloc(f->ntiles * sizeof(size_t));
     const int ntmax = f->ntx > f->nty ? (f->ntx > f->ntz ? f->ntx : f->ntz) : (f->nty > f->ntz ? f->nty : f->ntz);
     f->tile_w = malloc((size_t)ntmax * sizeof(double));
-    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_w) {
+    f->tile_kx = malloc((size_t)f->ntx * f->ntx * sizeof(int));
+    f->tile_ky = malloc((size_t)f->nty * f->nty * sizeof(int));
+    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_w || !f->tile_kx || !f->tile_ky) {
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
     }
     for (int k = 0; k < ntmax; k++)
         f->tile_w[k] = f->opt.amp_shell * pow(1.0 + (double)tile_gap_k(k) / f->opt.decay_len, -f->opt.decay_pow);
+    const int per = lattice_periodic(lat);
+    for (int i = 0; i < f->ntx; i++)
+        for (int j = 0; j < f->ntx; j++)
+            f->tile_kx[i * f->ntx + j] = tile_axis_k(i, j, f->sx, per);
+    for (int i = 0; i < f->nty; i++)
+        for (int j = 0; j < f->nty; j++)
+            f->tile_ky[i * f->nty + j] = tile_axis_k(i, j, f->sy, per);
+    if (per && !(f->gxy = malloc(2 * f->nn * sizeof(double)))) {
+        frac_free(f);
+        return df_error_set(e, DF_EMEM, "fracture: out of memory (period gradient cache)");
+    }
     if (f->opt.verify) {
         f->save_pos = malloc(lattice_n_dof(lat) * sizeof(double));
         f->save_force = malloc(f->nslots * sizeof(double));
@@ -221,6 +273,9 @@ void frac_free(frac_state *f)
     free(f->tile_r);
     free(f->tile_s);
     free(f->tile_w);
+    free(f->tile_kx);
+    free(f->gxy);
+    free(f->tile_ky);
     free(f);
 }
 
@@ -255,6 +310,8 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                 if (g && X >= glo[0] && X <= ghi[0] && Y >= glo[1] && Y <= ghi[1] && Z >= glo[2] && Z <= ghi[2]) {
                     const double *q = g + 3 * a;
                     f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                    if (f->gxy)
+                        f->gxy[2 * a] = q[0], f->gxy[2 * a + 1] = q[1];
                     continue;
                 }
                 double F[3] = {0, 0, 0};
@@ -280,7 +337,31 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                         F[2] += s * u2;
                     }
                 f->res[a] = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
+                if (f->gxy) /* F is the force on a, -dE/dx_a */
+                    f->gxy[2 * a] = -F[0], f->gxy[2 * a + 1] = -F[1];
             }
+}
+
+/* periodic: sum over the nodes of [lo,hi] of (X/N_x) dE/dx_x, (Y/N_y) dE/dy_y from the
+ * cached node gradients (serial, in node order: the same for any thread count) */
+static void moment_box(const frac_state *f, const int lo[3], const int hi[3], double m[2])
+{
+    m[0] = m[1] = 0.0;
+    for (int Z = lo[2]; Z <= hi[2]; Z++)
+        for (int Y = lo[1]; Y <= hi[1]; Y++)
+            for (int X = lo[0]; X <= hi[0]; X++) {
+                const double *q = f->gxy + 2 * node_at(f, X, Y, Z);
+                m[0] += (double)X / f->sx * q[0];
+                m[1] += (double)Y / f->sy * q[1];
+            }
+}
+
+/* periodic: R_per = |G - G0| per node of the section */
+static void period_update(frac_state *f)
+{
+    const double gx = f->dEdL[0] + f->mom[0] - f->G0[0], gy = f->dEdL[1] + f->mom[1] - f->G0[1];
+    const double fx = fabs(gx) / ((double)f->sy * f->sz), fy = fabs(gy) / ((double)f->sx * f->sz);
+    f->R_per = isnan(fx) || fx > fy ? fx : fy;
 }
 
 static void update_residuals(frac_state *f, const int lo[3], const int hi[3])
@@ -417,15 +498,44 @@ static void clip_box(const frac_state *f, const int lo[3], const int hi[3], int 
 
 /* After nodes in [lo,hi] moved (or a spring with an end there broke): every
  * force with an end in the box, residuals of the box and its 1-node shell (inside
- * the box from g, the solver's gradient there, when g is given). */
+ * the box from g, the solver's gradient there, when g is given).
+ * Periodic lattices: the box and its shell do not wrap. Where the box reaches a seam
+ * (lo = 0 or hi = N - 1 in x or y: a spring with an end in the box may start at
+ * N - 1 across the seam, a shell node may sit at the other side), the update covers
+ * the full rows of that axis instead — conservative, never stale. Only then can the
+ * seam springs, hence the periods' residual at fixed positions, have changed: it is
+ * recomputed there (R_per; a box off the seam leaves every seam spring alone). */
 static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const double *g)
 {
     double t0 = progress_now();
     int lo1[3] = {lo[0] - 1, lo[1] - 1, lo[2] - 1}, hi1[3] = {hi[0] + 1, hi[1] + 1, hi[2] + 1};
     int a[3], b[3];
     clip_box(f, lo1, hi1, a, b);
-    update_forces(f, a, b);
-    update_residuals_g(f, a, b, g, lo, hi);
+    if (f->gxy) {
+        const lat_stencil S = lattice_stencil(f->lat);
+        const int seam = !lat_st_box_inside(&S, lo, hi);
+        if (seam) {
+            const int s[2] = {f->sx, f->sy};
+            for (int c = 0; c < 2; c++)
+                if (lo[c] < 1 || hi[c] > s[c] - 2) {
+                    a[c] = 0;
+                    b[c] = s[c] - 1;
+                }
+        }
+        double m_old[2], m_new[2];
+        moment_box(f, a, b, m_old);
+        update_forces(f, a, b);
+        update_residuals_g(f, a, b, g, lo, hi);
+        moment_box(f, a, b, m_new);
+        f->mom[0] += m_new[0] - m_old[0];
+        f->mom[1] += m_new[1] - m_old[1];
+        if (seam)
+            lattice_period_gradient_now(f->lat, f->dEdL);
+        period_update(f);
+    } else {
+        update_forces(f, a, b);
+        update_residuals_g(f, a, b, g, lo, hi);
+    }
     if (rows_needed(f)) {
         update_rows(f, a[2], b[2], a[1], b[1]);
         update_planes(f, a[2], b[2]);
@@ -454,6 +564,16 @@ static void refresh_all(frac_state *f, const double *g)
         }
     } else
         update_residuals(f, lo, hi);
+    if (f->gxy) {
+        if (g)
+            for (size_t a = 0; a < f->nn; a++)
+                f->gxy[2 * a] = g[3 * a], f->gxy[2 * a + 1] = g[3 * a + 1];
+        moment_box(f, lo, hi, f->mom);
+        lattice_period_gradient_now(f->lat, f->dEdL);
+        f->G0[0] = f->dEdL[0] + f->mom[0];
+        f->G0[1] = f->dEdL[1] + f->mom[1];
+        period_update(f);
+    }
     if (rows_needed(f)) {
         update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
         update_planes(f, 0, f->sz - 1);
@@ -516,6 +636,7 @@ static double shell_residual(const frac_state *f, const int lo[3], const int hi[
 
 double frac_metric(const frac_state *f, size_t sid) { return metric_of(f, f->force[sid]); }
 double frac_force(const frac_state *f, size_t sid) { return f->force[sid]; }
+double frac_residual(const frac_state *f, size_t node) { return f->res[node]; }
 const frac_stats *frac_get_stats(const frac_state *f) { return &f->st; }
 void frac_reset_stats(frac_state *f) { memset(&f->st, 0, sizeof f->st); }
 
@@ -623,12 +744,36 @@ static double box_volume(const int lo[3], const int hi[3])
     return (double)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
 }
 
+/* fast, periodic lattices: windows do not wrap. The window [lo,hi] is clipped to the
+ * nodes off the seam (x and y in 1..N-2, lat_st_box_inside: no spring with an end in
+ * it crosses the seam, so its solve, caches and the periods' residual need no wrap);
+ * returns 0 when its core [clo,chi] (what it is for: the broken spring's neighbourhood,
+ * the two tiles of a fixing window) does not fit there — a global solve then. Only
+ * speed depends on this (a clipped window leaves a shell residual at the seam, which the
+ * wrapped estimate sees); free lattices: no change. */
+static int fast_window_inside(const frac_state *f, const int clo[3], const int chi[3], int lo[3], int hi[3])
+{
+    if (!lattice_periodic(f->lat))
+        return 1;
+    const int s[2] = {f->sx, f->sy};
+    for (int c = 0; c < 2; c++) {
+        if (clo[c] < 1 || chi[c] > s[c] - 2)
+            return 0;
+        if (lo[c] < 1)
+            lo[c] = 1;
+        if (hi[c] > s[c] - 2)
+            hi[c] = s[c] - 2;
+    }
+    return 1;
+}
+
 /* verify mode: compare the fast decision (break s_fast, yes) against an exact
  * global solve from the same state; restore the state afterwards. */
 /* verify mode: keep the state (positions, forces, stats, R_bg) and solve it
  * globally to tol; verify_restore puts it back, with the checks recorded in keep. */
 static int verify_solve(frac_state *f, double tol, frac_stats *keep, double *R_bg, df_error *e)
 {
+    f->G0_keep[0] = f->G0[0], f->G0_keep[1] = f->G0[1];
     memcpy(f->save_pos, lattice_positions(f->lat), lattice_n_dof(f->lat) * sizeof(double));
     memcpy(f->save_force, f->force, f->nslots * sizeof(double));
     *keep = f->st;
@@ -641,6 +786,10 @@ static void verify_restore(frac_state *f, frac_stats *keep, double R_bg)
     memcpy(lattice_positions(f->lat), f->save_pos, lattice_n_dof(f->lat) * sizeof(double));
     frac_refresh(f);
     f->R_bg = R_bg;
+    if (f->gxy) { /* the baseline of the periods' term: the last global solve's, as R_bg */
+        f->G0[0] = f->G0_keep[0], f->G0[1] = f->G0_keep[1];
+        period_update(f);
+    }
     keep->wall_scan = f->st.wall_scan;
     f->st = *keep;
 }
@@ -791,6 +940,20 @@ static int decide_certified(frac_state *f, cascade_ctx *c, frac_decision *dec, d
 
 static inline int tile_dk(int i, int j) { return i > j ? i - j : j - i; }
 
+/* The global term of the estimate: amp_global x R_bg, and on a periodic lattice
+ * amp_period x the periods' residual R_per. Window solves keep the periods fixed, so
+ * the periods are at their optimum only to R_per (docs/periodic.md, "The fast rule on
+ * periodic lattices"): a period error strains the layer uniformly, a smooth error
+ * like the one a global solve leaves. On free lattices R_per = 0 and the term is the
+ * old one bit for bit. */
+static inline double fast_bg(const frac_state *f)
+{
+    double bg = f->opt.amp_global * f->R_bg;
+    if (f->R_per != 0.0)
+        bg += f->opt.amp_period * f->R_per;
+    return bg;
+}
+
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
     int tt[3];
@@ -800,15 +963,16 @@ static double tile_error(const frac_state *f, size_t t, size_t *src)
     double best = 0;
     size_t bs = t;
     size_t u = 0;
+    const int *kxt = f->tile_kx + (size_t)tx * f->ntx, *kyt = f->tile_ky + (size_t)ty * f->nty;
     for (int z = 0; z < f->ntz; z++) {
         const int kz = tile_dk(z, tz);
         for (int y = 0; y < f->nty; y++) {
-            const int ky = tile_dk(y, ty), kzy = kz > ky ? kz : ky;
+            const int ky = kyt[y], kzy = kz > ky ? kz : ky; /* x, y: wrapped on periodic lattices */
             for (int x = 0; x < f->ntx; x++, u++) {
                 const double r = f->tile_r[u];
                 if (!(r * w0 > best)) /* the decay is <= 1; NaN falls through to the caller's check */
                     continue;
-                const int kx = tile_dk(x, tx), k = kzy > kx ? kzy : kx;
+                const int kx = kxt[x], k = kzy > kx ? kzy : kx;
                 const double v = r * w[k];
                 if (v > best) {
                     best = v;
@@ -819,7 +983,7 @@ static double tile_error(const frac_state *f, size_t t, size_t *src)
     }
     if (src)
         *src = bs;
-    return f->opt.amp_global * f->R_bg + best;
+    return fast_bg(f) + best;
 }
 
 static size_t tile_of_node(const frac_state *f, int X, int Y, int Z)
@@ -889,9 +1053,11 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
         if (f->tile_r[t] > rmax)
             rmax = f->tile_r[t];
     }
+    if (isnan(f->R_per))
+        return df_error_set(e, DF_ENUM, "fracture: NaN period residual (numerical failure)");
     const int brk = m1 > Fc;
     const double thr = (brk ? m1 : Fc) + eps;
-    const double E_bg = f->opt.amp_global * f->R_bg, E_max = E_bg + f->opt.amp_shell * rmax;
+    const double E_bg = fast_bg(f), E_max = E_bg + f->opt.amp_shell * rmax;
     double worst = 0, e1 = 0;
     size_t wt = SIZE_MAX, wsrc = 0;
     for (size_t t = 0; t < f->ntiles; t++) {
@@ -914,8 +1080,11 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
         dec->estimate = e1;
         return DF_OK;
     }
-    /* the residual a global solve left is what is too large: only a global solve helps */
-    int need_global = f->tile_m[wt] + E_bg > thr - 0.5 * eps;
+    /* the residual a global solve left is what is too large: only a global solve helps;
+     * likewise, on a periodic lattice, a periods' residual whose term exceeds a quarter
+     * of eps (only a global solve moves the periods; the cap keeps the share of its
+     * less well known amplification small) */
+    int need_global = f->tile_m[wt] + E_bg > thr - 0.5 * eps || f->opt.amp_period * f->R_per > 0.25 * eps;
 #ifdef FRAC_DEBUG
     fprintf(stderr, "fast: brk %d m1/Fc %.5f worst tile %zu M/Fc %.5f e %.3g (bg %.3g) viol %.3g eps %.3g src %zu fixw %d nfix %d glob %d\n",
             brk, m1 / Fc, wt, f->tile_m[wt] / Fc, tile_error(f, wt, NULL), E_bg, worst, eps, wsrc, c->fix_w, c->n_fix, need_global);
@@ -939,8 +1108,17 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
             lo[i] = (slo[i] < lo[i] ? slo[i] : lo[i]) - c->fix_w;
             hi[i] = (shi[i] > hi[i] ? shi[i] : hi[i]) + c->fix_w;
         }
+        int clo[3], chi[3];
+        for (int i = 0; i < 3; i++) {
+            clo[i] = slo[i] < lo[i] + c->fix_w ? slo[i] : lo[i] + c->fix_w;
+            chi[i] = shi[i] > hi[i] - c->fix_w ? shi[i] : hi[i] - c->fix_w;
+        }
         clip_box(f, lo, hi, dec->lo, dec->hi);
-        const int small = box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min);
+        /* periodic: the two tiles must lie off the seam (a pair near through the seam
+         * spans the row: a global solve, counted as too large) */
+        const int inside = fast_window_inside(f, clo, chi, dec->lo, dec->hi);
+        const int small = inside &&
+                          box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min);
         if (c->n_fix < f->opt.fast_fix_max && small) {
             c->n_fix++;
             dec->act = DEC_BOX;
@@ -978,7 +1156,7 @@ static void dump_calibration(const frac_state *f, const double *rsv, size_t t, i
     for (int z = 0; z < f->ntz; z++)
         for (int y = 0; y < f->nty; y++)
             for (int x = 0; x < f->ntx; x++, u++) {
-                int k = tile_dk(z, a[2]), ky = tile_dk(y, a[1]), kx = tile_dk(x, a[0]);
+                int k = tile_dk(z, a[2]), ky = f->tile_ky[(size_t)a[1] * f->nty + y], kx = f->tile_kx[(size_t)a[0] * f->ntx + x];
                 k = k > ky ? k : ky;
                 k = k > kx ? k : kx;
                 if (k >= FRAC_DUMP_K)
@@ -1083,7 +1261,13 @@ static int cascade_global(frac_state *f, double tol, df_error *e)
 static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], double tol, double gtol, df_error *e)
 {
     const lat_stencil S = lattice_stencil(f->lat);
-    if (!lat_st_box_inside(&S, lo, hi)) /* a window across a periodic seam: solved globally (windows do not wrap) */
+    /* a window that reaches a periodic seam (certified and fast alike): solved globally.
+     * Windows do not wrap; a clipped box solve at the seam would be correct (the box
+     * kernels then evaluate the whole lattice) but the CG with whole-lattice gradients
+     * costs more than the global Newton-multigrid, which also relaxes the periods. So
+     * on small periodic lattices most post-break windows are global solves: speed, not
+     * correctness (docs/periodic.md). */
+    if (!lat_st_box_inside(&S, lo, hi))
         return cascade_global(f, gtol, e);
     int rc = relax_box(f, lo, hi, tol, e);
     if (rc != DF_ENUM)
@@ -1158,6 +1342,16 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
         c.n_fix = 0;
         c.fix_tile = SIZE_MAX;
         window(f, dec.sid, c.w, c.blo, c.bhi);
+        if (fast) { /* periodic: clipped off the seam if the spring is 3 nodes off it, else global */
+            int clo[3], chi[3], blo[3], bhi[3];
+            window(f, dec.sid, 2, clo, chi);
+            memcpy(blo, c.blo, sizeof blo);
+            memcpy(bhi, c.bhi, sizeof bhi);
+            if (fast_window_inside(f, clo, chi, blo, bhi)) {
+                memcpy(c.blo, blo, sizeof blo);
+                memcpy(c.bhi, bhi, sizeof bhi);
+            }
+        }
         c.have_box = 1;
         if ((rc = fast ? relax_box_or_global(f, c.blo, c.bhi, fast_box_tol(f), fast_global_tol(f), e)
                        : relax_box_or_global(f, c.blo, c.bhi, tol, tol, e)))

@@ -28,6 +28,7 @@ typedef struct frac_options {
     double tol_decision; /* fast: bound on the force error of the springs a decision reads, x F_c */
     double amp_global; /* fast: force error <= amp_global x the residual a global solve left (kappa_g) */
     double amp_shell;  /* fast: ... + amp_shell x max over tiles of residual x decay(distance) */
+    double amp_period; /* fast, periodic lattices: ... + amp_period x the periods' residual (lattice_period_residual) */
     double decay_len;  /* fast: decay(d) = (1 + d / decay_len)^-decay_pow, d in nodes */
     double decay_pow;
     int fast_window0;  /* fast: half-width of the window solved after a break */
@@ -102,6 +103,8 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
 double frac_metric(const frac_state *f, size_t sid);
 /* Cached signed force of spring sid. */
 double frac_force(const frac_state *f, size_t sid);
+/* The cached node residual |F_alpha| of node a (tests: the caches against a fresh evaluation). */
+double frac_residual(const frac_state *f, size_t node);
 /* Most loaded spring (ties: lowest id) and its metric; SIZE_MAX if none. */
 size_t frac_top(const frac_state *f, double *metric);
 /* fast: the tolerance a step's global solve needs for the decisions that follow it,

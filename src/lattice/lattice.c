@@ -1120,8 +1120,18 @@ double lattice_period_residual_now(const lattice *L)
 {
     if (!L->periodic)
         return 0.0;
+    double pg[2];
+    lattice_period_gradient_now(L, pg);
+    double fx = fabs(pg[0]) / ((double)L->sy * L->sz), fy = fabs(pg[1]) / ((double)L->sx * L->sz);
+    return isnan(fx) || fx > fy ? fx : fy;
+}
+
+void lattice_period_gradient_now(const lattice *L, double pg[2])
+{
+    pg[0] = pg[1] = 0.0;
+    if (!L->periodic)
+        return;
     /* dE/dL from the springs across the seams only: the wrapping runs of every row */
-    double pg[2] = {0.0, 0.0};
     for (int Z = 0; Z < L->sz; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {
             int lo[3], hi[3];
@@ -1137,8 +1147,6 @@ double lattice_period_residual_now(const lattice *L)
                                     sg[k].x1 - sg[k].x0 + 1, sg[k].off, sg[k].w, L->x, NULL, NULL, NULL, pg);
             }
         }
-    double fx = fabs(pg[0]) / ((double)L->sy * L->sz), fy = fabs(pg[1]) / ((double)L->sx * L->sz);
-    return isnan(fx) || fx > fy ? fx : fy;
 }
 
 double lattice_max_residual(const lattice *L)

@@ -108,6 +108,8 @@ double lattice_period_residual(const lattice *lat, const double *g);
 /* The same at the current positions, from the springs across the seams only (cost ~
  * the seams' springs). */
 double lattice_period_residual_now(const lattice *lat);
+/* dE/dL_x, dE/dL_y at the current positions (from the seam springs; 0 on free lattices). */
+void lattice_period_gradient_now(const lattice *lat, double pg[2]);
 
 /* Broken-flag array access for checkpoints: one byte per slot (1 = broken). */
 const uint8_t *lattice_broken_flags(const lattice *lat);

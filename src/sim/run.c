@@ -42,11 +42,9 @@ static int spring_layer(const lattice *lat, size_t sid)
 int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e)
 {
     *out = NULL;
-    /* periodic lattices: exact, or certified (its windows across the seam solved
-     * globally); fast's tiles and error bound do not wrap yet (docs/periodic.md) */
-    if (p->lattice.boundary_xy == BOUNDARY_PERIODIC && p->elastic.relax == RELAX_FAST)
-        return df_error_set(e, DF_EINPUT, "run: lattice.boundary_xy = periodic needs elastic.relax = exact or certified "
-                                          "(fast's tiles do not wrap yet; docs/periodic.md)");
+    /* periodic lattices run every relax mode: fast's tile distances wrap, its caches
+     * are refreshed across the seam, and windows that reach the seam are solved
+     * globally (docs/periodic.md) */
     if (strlen(dir) >= SIM_DIR_MAX)
         return df_error_set(e, DF_EINPUT, "run: output path too long");
     struct sim *s = calloc(1, sizeof *s);
