@@ -4,9 +4,8 @@
 # against LAMMPS (boundary p p f, fix box/relax x 0.0 y 0.0; bench/lammps/periodic.sh,
 # values stored here, LAMMPS run live too when lmp is installed) to 1e-8 relative;
 # the same result on 1 and 2 threads; lattice.vtu read back (meshio) with the
-# wrapped connectivity and the periods; the coupled run with a window rule (the
-# default fast) and N_x < 3 refused
-# (exit 2, one line, nothing written).
+# wrapped connectivity and the periods; the coupled run with the default rule (fast)
+# runs; N_x < 3 refused (exit 2, one line, nothing written).
 set -u
 D=${DRYFRAC:-build/dryfrac}
 PY=/usr/bin/python3
@@ -77,11 +76,13 @@ else
     bad "no meshio for $PY (./setup.sh installs python3-meshio)"
 fi
 
-# refused: the coupled run on a periodic lattice, and N_x < 3
-"$D" run -s lattice.N_x=6 -s lattice.N_y=6 -s lattice.N_z=6 -s lattice.boundary_xy=periodic -o "$T/run" > "$T/out" 2> "$T/err"
+# the coupled run on a periodic lattice with the default rule (fast, since 2026-12-20;
+# tests/t_run_periodic.sh has its checks); N_x < 3 refused
+"$D" run -s lattice.N_x=6 -s lattice.N_y=6 -s lattice.N_z=6 -s lattice.boundary_xy=periodic -s run.progress=off \
+    -o "$T/run" > "$T/out" 2> "$T/err"
 rc=$?
-[ $rc -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q "periodic" "$T/err" && [ ! -e "$T/run" ] \
-    && ok "run (relax = fast) refuses periodic: $(cat "$T/err")" || { bad "run periodic: rc $rc"; cat "$T/err"; }
+[ $rc -eq 0 ] && [ "$(wc -l < "$T/run/cracks.tsv")" -gt 1 ] \
+    && ok "run (relax = fast) on periodic: $(($(wc -l < "$T/run/cracks.tsv") - 1)) breaks" || { bad "run periodic: rc $rc"; cat "$T/err"; }
 "$D" relax -s lattice.N_x=2 -s lattice.N_y=6 -s lattice.N_z=6 -s lattice.boundary_xy=periodic --theta "$T/th.tsv" \
     -o "$T/n2" > "$T/out" 2> "$T/err"
 rc=$?

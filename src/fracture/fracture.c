@@ -144,11 +144,12 @@ void frac_options_from_params(frac_options *o, const df_params *p)
      * 0.71 / 0.76) keep less of it far away, where larger lattices put more shells */
     o->amp_global = 3.0;
     o->amp_shell = 3.0;
-    /* periodic lattices: the periods' residual P (a mean lateral stress, as a force per
-     * node of the section) like R_bg — a period error is a uniform strain, as smooth
-     * as what a global solve leaves; checked with the verify mode on periodic
-     * lattices (bench/RESULTS.md, 2026-12-20 "fast on periodic lattices"). A term
-     * above eps/4 asks for a global solve (decide_fast). */
+    /* periodic lattices: the drift R_per of the periods' gradient along the uniform
+     * strain since the last global solve (a force per node of the section, as
+     * lattice_period_residual), amplified like R_bg — a period error is a uniform
+     * strain, as smooth as what a global solve leaves. Assumed, not fitted; checked with
+     * the verify mode at 12x12x12 and 16x16x12 (bench/RESULTS.md, 2026-12-20 "fast on
+     * periodic lattices"). A term above eps/4 asks for a global solve (decide_fast). */
     o->amp_period = 3.0;
     o->decay_len = 3.0;
     o->decay_pow = 0.4;
@@ -502,9 +503,10 @@ static void clip_box(const frac_state *f, const int lo[3], const int hi[3], int 
  * Periodic lattices: the box and its shell do not wrap. Where the box reaches a seam
  * (lo = 0 or hi = N - 1 in x or y: a spring with an end in the box may start at
  * N - 1 across the seam, a shell node may sit at the other side), the update covers
- * the full rows of that axis instead — conservative, never stale. Only then can the
- * seam springs, hence the periods' residual at fixed positions, have changed: it is
- * recomputed there (R_per; a box off the seam leaves every seam spring alone). */
+ * the full rows of that axis instead — conservative, never stale. The periods'
+ * gradient G (R_per) follows the cached node gradients of the updated box; its seam
+ * springs' part dE/dL is recomputed only there (a box off the seam moves no seam
+ * spring). */
 static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const double *g)
 {
     double t0 = progress_now();
@@ -1262,11 +1264,12 @@ static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], 
 {
     const lat_stencil S = lattice_stencil(f->lat);
     /* a window that reaches a periodic seam (certified and fast alike): solved globally.
-     * Windows do not wrap; a clipped box solve at the seam would be correct (the box
-     * kernels then evaluate the whole lattice) but the CG with whole-lattice gradients
-     * costs more than the global Newton-multigrid, which also relaxes the periods. So
-     * on small periodic lattices most post-break windows are global solves: speed, not
-     * correctness (docs/periodic.md). */
+     * Windows do not wrap; a box solve at the seam would be correct (the box kernels
+     * then evaluate the whole lattice, the caches take full rows) but is a CG with
+     * whole-lattice gradients and fixed periods; the global Newton-multigrid also
+     * relaxes the periods (not compared). fast clips its windows off the seam first
+     * (fast_window_inside). So on small periodic lattices most breaks end in a global
+     * solve: speed, not correctness (docs/periodic.md). */
     if (!lat_st_box_inside(&S, lo, hi))
         return cascade_global(f, gtol, e);
     int rc = relax_box(f, lo, hi, tol, e);
