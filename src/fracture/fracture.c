@@ -513,9 +513,11 @@ static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const 
     int lo1[3] = {lo[0] - 1, lo[1] - 1, lo[2] - 1}, hi1[3] = {hi[0] + 1, hi[1] + 1, hi[2] + 1};
     int a[3], b[3];
     clip_box(f, lo1, hi1, a, b);
+    int seam = 0;
+    double m_old[2];
     if (f->gxy) {
         const lat_stencil S = lattice_stencil(f->lat);
-        const int seam = !lat_st_box_inside(&S, lo, hi);
+        seam = !lat_st_box_inside(&S, lo, hi);
         if (seam) {
             const int s[2] = {f->sx, f->sy};
             for (int c = 0; c < 2; c++)
@@ -524,19 +526,18 @@ static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const 
                     b[c] = s[c] - 1;
                 }
         }
-        double m_old[2], m_new[2];
         moment_box(f, a, b, m_old);
-        update_forces(f, a, b);
-        update_residuals_g(f, a, b, g, lo, hi);
+    }
+    update_forces(f, a, b);
+    update_residuals_g(f, a, b, g, lo, hi);
+    if (f->gxy) {
+        double m_new[2];
         moment_box(f, a, b, m_new);
         f->mom[0] += m_new[0] - m_old[0];
         f->mom[1] += m_new[1] - m_old[1];
         if (seam)
             lattice_period_gradient_now(f->lat, f->dEdL);
         period_update(f);
-    } else {
-        update_forces(f, a, b);
-        update_residuals_g(f, a, b, g, lo, hi);
     }
     if (rows_needed(f)) {
         update_rows(f, a[2], b[2], a[1], b[1]);
@@ -933,13 +934,6 @@ static int decide_certified(frac_state *f, cascade_ctx *c, frac_decision *dec, d
     return DF_OK;
 }
 
-/* fast: a-posteriori estimate of the force error of the springs of tile t against
- * the exact equilibrium (docs/fracture.md): amp_global x the residual the last
- * global solve left everywhere, plus amp_shell x the largest tile residual
- * weighted by its decay (1 + d/decay_len)^-decay_pow with the Chebyshev node distance d
- * between the tiles (window shells: their residual is balanced and acts locally).
- * *src gets the tile of that largest term. */
-
 static inline int tile_dk(int i, int j) { return i > j ? i - j : j - i; }
 
 /* The global term of the estimate: amp_global x R_bg, and on a periodic lattice
@@ -956,6 +950,12 @@ static inline double fast_bg(const frac_state *f)
     return bg;
 }
 
+/* fast: a-posteriori estimate of the force error of the springs of tile t against
+ * the exact equilibrium (docs/fracture.md): fast_bg (amp_global x the residual the
+ * last global solve left everywhere; periodic: + the periods' term), plus amp_shell
+ * x the largest tile residual weighted by its decay (1 + d/decay_len)^-decay_pow with
+ * the Chebyshev node distance d between the tiles (window shells: their residual is balanced and acts locally).
+ * *src gets the tile of that largest term. */
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
     int tt[3];

@@ -880,6 +880,33 @@ static __attribute__((noinline)) void blk_plane(long n_run, float sgn, float *re
     }
 }
 
+/* The block products' start, inside their parallel region: y = r (or 0), plane by
+ * plane over the team. */
+static void blk_residual_init(const lattice *L, const float *r, float *y)
+{
+    const size_t n = L->n, m_plane = (size_t)L->sx * L->sy;
+#pragma omp for schedule(static)
+    for (int Z = 0; Z < L->sz; Z++) {
+        const size_t pbase = lattice_node(L, 0, 0, Z);
+        for (int c = 0; c < 3; c++) {
+            if (r)
+                memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m_plane);
+            else
+                memset(y + c * n + pbase, 0, sizeof(float) * m_plane);
+        }
+    }
+}
+
+/* One run of m springs inside a row (y, u, g, al at its first start node; vectors by
+ * component, n apart): blk_plane where the far run does not overlap it, else blk_row. */
+static void blk_run(size_t n, int m, float sgn, float *y, const float *u, long off, const float *g, const uint8_t *al)
+{
+    if (off >= m || -off >= m)
+        blk_plane(m, sgn, y, y + n, y + 2 * n, u, u + n, u + 2 * n, off, g, g + n, g + 2 * n, g + 3 * n, al);
+    else
+        blk_row(m, sgn, y, y + n, y + 2 * n, u, u + n, u + 2 * n, off, g, g + n, g + 2 * n, g + 3 * n, al);
+}
+
 /* y = r - G u (r = NULL: y = G u), float, vectors by component (y[c*n + i]), in
  * scatter form: each spring is evaluated once and updates both its ends (the gather
  * form before 2026-12-20 evaluated it from either end: twice the block reads and the
@@ -902,19 +929,9 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
     const int sz = L->sz;
     /* y = G u: every term with the opposite sign (exact), as the K0 kernel does */
     const float sgn = r ? 1.0f : -1.0f;
-    const size_t m_plane = (size_t)L->sx * L->sy;
 #pragma omp parallel
     {
-#pragma omp for schedule(static)
-        for (int Z = 0; Z < sz; Z++) {
-            const size_t pbase = lattice_node(L, 0, 0, Z);
-            for (int c = 0; c < 3; c++) {
-                if (r)
-                    memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m_plane);
-                else
-                    memset(y + c * n + pbase, 0, sizeof(float) * m_plane);
-            }
-        }
+        blk_residual_init(L, r, y);
         for (int col = 0; col < 3; col++) {
 #pragma omp for schedule(static)
             for (int Z = col; Z < sz; Z += 3)
@@ -936,14 +953,7 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                     for (int Y = lo[1]; Y <= hi[1]; Y++) {
                         const size_t i0 = lattice_node(L, lo[0], Y, Z);
                         const float *g = G + (LAT_HB * (size_t)d) * n + i0;
-                        const uint8_t *al = L->alive + (size_t)d * n + i0;
-                        float *y0 = y + i0, *y1 = y + n + i0, *y2 = y + 2 * n + i0;
-                        if (off >= m || -off >= m)
-                            blk_plane(m, sgn, y0, y1, y2, u + i0, u + n + i0, u + 2 * n + i0, off, g, g + n, g + 2 * n,
-                                      g + 3 * n, al);
-                        else
-                            blk_row(m, sgn, y0, y1, y2, u + i0, u + n + i0, u + 2 * n + i0, off, g, g + n, g + 2 * n,
-                                    g + 3 * n, al);
+                        blk_run(n, m, sgn, y + i0, u + i0, off, g, L->alive + (size_t)d * n + i0);
                     }
                 }
         }
@@ -1000,21 +1010,11 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
     const size_t n = L->n;
     const int sz = L->sz;
     const float sgn = r ? 1.0f : -1.0f;
-    const size_t m_plane = (size_t)L->sx * L->sy;
     const float *uper = dof ? u + 3 * n : NULL;
     double pgp[LAT_MAXROW][2];
 #pragma omp parallel
     {
-#pragma omp for schedule(static)
-        for (int Z = 0; Z < sz; Z++) {
-            const size_t pbase = lattice_node(L, 0, 0, Z);
-            for (int c = 0; c < 3; c++) {
-                if (r)
-                    memcpy(y + c * n + pbase, r + c * n + pbase, sizeof(float) * m_plane);
-                else
-                    memset(y + c * n + pbase, 0, sizeof(float) * m_plane);
-            }
-        }
+        blk_residual_init(L, r, y);
         for (int col = 0; col < 3; col++) {
 #pragma omp for schedule(static)
             for (int Z = col; Z < sz; Z += 3) {
@@ -1036,14 +1036,7 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
                                 blk_seam(L, G, sgn, d, i0, m, off, sg[k].w, u, uper, y, pgp[Z]);
                                 continue;
                             }
-                            const float *gi = g + i0;
-                            const uint8_t *al = L->alive + (size_t)d * n + i0;
-                            if (off >= m || -off >= m)
-                                blk_plane(m, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0,
-                                          u + 2 * n + i0, off, gi, gi + n, gi + 2 * n, gi + 3 * n, al);
-                            else
-                                blk_row(m, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0, u + 2 * n + i0,
-                                        off, gi, gi + n, gi + 2 * n, gi + 3 * n, al);
+                            blk_run(n, m, sgn, y + i0, u + i0, off, g + i0, L->alive + (size_t)d * n + i0);
                         }
                     }
                 }
