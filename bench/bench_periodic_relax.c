@@ -87,7 +87,7 @@ int main(int argc, char **argv)
             lattice_set_theta(L, th, 0.5, 0.2);
             if (cracked)
                 crack(L, 0);
-            relax_options o = {m, STOP_FORCE, tol, 0, 1000000, 0};
+            relax_options o = {m, STOP_FORCE, tol, 0, 1000000, 0, NULL};
             double t0 = now_s();
             if (relax_solve(s, &o, &sc, &e))
                 fprintf(stderr, "cold: %s\n", e.msg);

@@ -92,7 +92,7 @@ int main(int argc, char **argv)
         return 0;
     }
     stop_rule stop = (argc > 5 && !strcmp(argv[5], "energy")) ? STOP_ENERGY : STOP_FORCE;
-    relax_options o = {m, stop, tol, argc > 6 ? atof(argv[6]) : 1e-4, 1000000, 0};
+    relax_options o = {m, stop, tol, argc > 6 ? atof(argv[6]) : 1e-4, 1000000, 0, NULL};
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
     double pf[4];

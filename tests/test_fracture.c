@@ -91,6 +91,25 @@ static double cache_deviation(const frac_state *f, const lattice *L)
     return dev;
 }
 
+/* max over nodes of |cached dE/dx - a fresh evaluation|, relative to the largest
+ * spring force (the cache sums the cached forces in another order: round-off) */
+static double grad_cache_deviation(const frac_state *f, const lattice *L)
+{
+    size_t nn = lattice_n_nodes(L);
+    double *g = malloc(lattice_n_dof(L) * sizeof *g);
+    if (!g)
+        return INFINITY;
+    lattice_energy_grad(L, lattice_positions_const(L), g);
+    double dev = 0, fmax_ = 0;
+    for (size_t sid = 0; sid < lattice_n_slots(L); sid++)
+        fmax_ = fmax(fmax_, fabs(frac_force(f, sid)));
+    for (size_t a = 0; a < nn; a++)
+        for (int c = 0; c < 3; c++)
+            dev = fmax(dev, fabs(frac_gradient(f, a)[c] - g[3 * a + c]));
+    free(g);
+    return fmax_ > 0 ? dev / fmax_ : dev;
+}
+
 /* One cascade from the front profile; checks the invariants; returns #breaks. */
 static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec *r, double top, uint8_t *flags_out,
                           double wmax, long *grows)
@@ -130,6 +149,8 @@ static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec
         CHECK(lattice_max_residual(L) <= p.elastic.tol_force, "residual %.3g", lattice_max_residual(L));
     /* caches equal a fresh evaluation */
     CHECK(cache_deviation(f, L) == 0.0, "cached forces deviate by %.3g", cache_deviation(f, L));
+    CHECK(grad_cache_deviation(f, L) < 1e-12, "cached node gradients deviate by %.3g of the largest force",
+          grad_cache_deviation(f, L));
     sc = frac_top(f, &mc);
     CHECK(sb == sc && mb == mc, "top after cascade: cache %zu vs brute %zu", sc, sb);
     /* every recorded break: over F_c by the mode's metric, now broken, carries no force */
@@ -146,13 +167,17 @@ static int cascade_case_w(int n, relax_mode mode, break_mode bm, int verify, rec
           st->energy_violations);
     if (verify && mode == RELAX_FAST) {
         CHECK(st->verify_checks >= nb, "verify checks %ld of %ld", st->verify_checks, nb);
+        /* the rule's second branch (a leader clear of its competitors by more than its
+         * own estimate) must have been taken, or the checks below did not see it */
+        CHECK(st->breaks_loose > 0, "no break decided on a leader estimate above eps (of %ld)", nb);
         CHECK(st->verify_tol_viol == 0, "fast decisions wrong beyond tol_decision: %ld of %ld", st->verify_tol_viol,
               st->verify_checks);
         CHECK(st->verify_max_ratio_comp < 1.0, "error estimate exceeded: max |f_exact - f| / estimate = %.3g",
               st->verify_max_ratio_comp);
-        printf("  verify (fast): %ld decisions, %ld wrong beyond the bound, max |df|/estimate %.3g (within 3 eps of "
-               "the threshold), %.3g (within 0.3 F_c), max |df| there %.3g F_c\n",
-               st->verify_checks, st->verify_tol_viol, st->verify_max_ratio_comp, st->verify_max_ratio,
+        printf("  verify (fast): %ld decisions (%ld breaks whose own estimate exceeded eps), %ld wrong beyond the "
+               "bound, max |df|/estimate %.3g (within 3 eps of the threshold), %.3g (within 0.3 F_c), max |df| there "
+               "%.3g F_c\n",
+               st->verify_checks, st->breaks_loose, st->verify_tol_viol, st->verify_max_ratio_comp, st->verify_max_ratio,
                st->verify_max_err / p.elastic.F_c);
     } else if (verify) {
         CHECK(st->verify_checks == nb, "verify checks %ld of %ld", st->verify_checks, nb);

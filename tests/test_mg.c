@@ -88,7 +88,7 @@ static lattice *cracked_state(relax_solver **sp)
                         lattice_break(L, sid);
                 }
     fixture_sigmoid_theta(L, 3.0);
-    relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000, 0};
+    relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000, 0, NULL};
     relax_stats st;
     CHECK(relax_solve(s, &o, &st, &e) == DF_OK, "%s", e.msg);
     *sp = s;
@@ -270,7 +270,7 @@ int main(void)
         CHECK(relax_create(L, &r, &e) == DF_OK, "%s", e.msg);
         memcpy(lattice_positions(L), x0, n3 * sizeof(double));
         fixture_sigmoid_theta(L, 3.0);
-        relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000, 0};
+        relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-10, 1e-4, 100000, 0, NULL};
         relax_stats st;
         CHECK(relax_solve(r, &o, &st, &e) == DF_OK, "%s", e.msg);
         if (m == 1)

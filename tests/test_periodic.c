@@ -229,7 +229,7 @@ static int relax_full(lattice *L, double tol)
         fprintf(stderr, "relax_create: %s\n", e.msg);
         exit(1);
     }
-    relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, tol, 0, 100000, 0};
+    relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, tol, 0, 100000, 0, NULL};
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
     if (rc)

@@ -249,7 +249,7 @@ static solved solve(lattice *L, relax_method m, double tol, double **x_out)
     const size_t nd = lattice_n_dof(L);
     double *x0 = malloc(nd * sizeof(double));
     memcpy(x0, lattice_positions_const(L), nd * sizeof(double));
-    relax_options o = {m, STOP_FORCE, tol, 0, 100000, 0};
+    relax_options o = {m, STOP_FORCE, tol, 0, 100000, 0, NULL};
     relax_stats st;
     int rc = relax_solve(s, &o, &st, &e);
     CHECK(rc == DF_OK, "relax (%s): %s", m == RELAX_METHOD_CG ? "CG" : "Newton-MG", e.msg);

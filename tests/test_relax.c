@@ -15,7 +15,7 @@
 
 static relax_options opts(relax_method m, double tol)
 {
-    relax_options o = {m, STOP_FORCE, tol, 1e-4, 100000, 0};
+    relax_options o = {m, STOP_FORCE, tol, 1e-4, 100000, 0, NULL};
     return o;
 }
 

@@ -21,7 +21,7 @@ static int solve(lattice *L, relax_method m, double tol, relax_stats *st)
     df_error e;
     if (relax_create(L, &s, &e))
         return -1;
-    relax_options o = {m, STOP_FORCE, tol, 1e-4, 100000, 0};
+    relax_options o = {m, STOP_FORCE, tol, 1e-4, 100000, 0, NULL};
     int rc = relax_solve(s, &o, st, &e);
     if (rc)
         fprintf(stderr, "solve: %s\n", e.msg);
@@ -229,7 +229,7 @@ int main(void)
         relax_solver *sv;
         df_error e;
         relax_create(L, &sv, &e);
-        relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-9, 1e-4, 100000, 0};
+        relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-9, 1e-4, 100000, 0, NULL};
         lattice_reset_positions(L);
         relax_solve(sv, &o, &st, &e);
         for (int b = 0; b < 3; b++) {

@@ -48,6 +48,7 @@ struct frac_state {
      * springs' part), G0 (G after the last global solve); R_per: |G - G0| per node of
      * the section (the units of lattice_period_residual) */
     double *gxy;
+    double *grad; /* 3 nn: dE/dx per node, the vectors whose norms res holds (fast windows start from it) */
     double mom[2], dEdL[2], G0[2], G0_keep[2];
     double R_per;
     frac_stats st;
@@ -200,6 +201,7 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     size_t nrow = (size_t)f->sz * f->sy;
     f->force = calloc(f->nslots, sizeof *f->force);
     f->res = calloc(f->nn, sizeof *f->res);
+    f->grad = calloc(3 * f->nn, sizeof *f->grad);
     f->row_m1 = malloc(nrow * sizeof(double));
     f->row_m2 = malloc(nrow * sizeof(double));
     f->row_s1 = malloc(nrow * sizeof(size_t));
@@ -208,7 +210,7 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     f->pl_m2 = malloc((size_t)f->sz * sizeof(double));
     f->pl_s1 = malloc((size_t)f->sz * sizeof(size_t));
     f->pl_s2 = malloc((size_t)f->sz * sizeof(size_t));
-    if (!f->force || !f->res || !f->row_m1 || !f->row_m2 || !f->row_s1 || !f->row_s2 || !f->pl_m1 ||
+    if (!f->force || !f->res || !f->grad || !f->row_m1 || !f->row_m2 || !f->row_s1 || !f->row_s2 || !f->pl_m1 ||
         !f->pl_m2 || !f->pl_s1 || !f->pl_s2) {
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu spring slots", (size_t)LAT_NDIR * f->nn);
@@ -260,6 +262,7 @@ void frac_free(frac_state *f)
         return;
     free(f->force);
     free(f->res);
+    free(f->grad);
     free(f->row_m1);
     free(f->row_m2);
     free(f->row_s1);
@@ -311,6 +314,7 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                 if (g && X >= glo[0] && X <= ghi[0] && Y >= glo[1] && Y <= ghi[1] && Z >= glo[2] && Z <= ghi[2]) {
                     const double *q = g + 3 * a;
                     f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                    f->grad[3 * a] = q[0], f->grad[3 * a + 1] = q[1], f->grad[3 * a + 2] = q[2];
                     if (f->gxy)
                         f->gxy[2 * a] = q[0], f->gxy[2 * a + 1] = q[1];
                     continue;
@@ -338,7 +342,9 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                         F[2] += s * u2;
                     }
                 f->res[a] = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
-                if (f->gxy) /* F is the force on a, -dE/dx_a */
+                /* F is the force on a, -dE/dx_a */
+                f->grad[3 * a] = -F[0], f->grad[3 * a + 1] = -F[1], f->grad[3 * a + 2] = -F[2];
+                if (f->gxy)
                     f->gxy[2 * a] = -F[0], f->gxy[2 * a + 1] = -F[1];
             }
 }
@@ -564,6 +570,7 @@ static void refresh_all(frac_state *f, const double *g)
         for (size_t a = 0; a < nn; a++) {
             const double *q = g + 3 * a;
             f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+            f->grad[3 * a] = q[0], f->grad[3 * a + 1] = q[1], f->grad[3 * a + 2] = q[2];
         }
     } else
         update_residuals(f, lo, hi);
@@ -640,6 +647,7 @@ static double shell_residual(const frac_state *f, const int lo[3], const int hi[
 double frac_metric(const frac_state *f, size_t sid) { return metric_of(f, f->force[sid]); }
 double frac_force(const frac_state *f, size_t sid) { return f->force[sid]; }
 double frac_residual(const frac_state *f, size_t node) { return f->res[node]; }
+const double *frac_gradient(const frac_state *f, size_t node) { return f->grad + 3 * node; }
 const frac_stats *frac_get_stats(const frac_state *f) { return &f->st; }
 void frac_reset_stats(frac_state *f) { memset(&f->st, 0, sizeof f->st); }
 
@@ -653,6 +661,7 @@ static void fill_relax_opt(const frac_state *f, double tol, relax_options *ro)
     ro->tol_energy = f->opt.tol_energy;
     ro->max_iter = f->opt.max_iter;
     ro->box_newton = 0;
+    ro->g_start = NULL;
 }
 
 int frac_relax_global(frac_state *f, double tol, relax_stats *st, df_error *e)
@@ -688,6 +697,7 @@ static int relax_box(frac_state *f, const int lo[3], const int hi[3], double tol
     fill_relax_opt(f, tol, &ro);
     ro.stop = STOP_FORCE;
     ro.box_newton = f->opt.relax == RELAX_FAST;
+    ro.g_start = ro.box_newton ? f->grad : NULL;
     if (f->opt.box_max_iter > 0)
         ro.max_iter = f->opt.box_max_iter;
     double t0 = progress_now();
@@ -1031,14 +1041,36 @@ double frac_step_tolerance(const frac_state *f)
     return fmax(tol, 0.25 * margin / f->opt.amp_global);
 }
 
-/* fast: with eps = tol_decision F_c, break the largest estimate f1 (lowest id on ties)
- * when f1 > F_c, its error estimate is <= eps and no other tile can hold a spring
- * whose true force exceeds f1 + eps (M_t + e_t <= f1 + eps); stop when no tile can
- * hold one above F_c + eps. Otherwise reduce the estimate of the worst tile: a window
- * over it and its largest residual source, widened when the same pair fails again,
- * or a global solve when the window would be too large or the global residual is
- * what is too large. Springs within eps of each other may be picked either way:
- * that is the stated resolution of the rule. */
+/* The largest metric in tile t other than spring s (the tile keeps only its max). */
+static double tile_second(const frac_state *f, size_t t, size_t s)
+{
+    int lo[3], hi[3];
+    tile_box(f, t, lo, hi);
+    double m2 = -INFINITY;
+    for (int Z = lo[2]; Z <= hi[2]; Z++)
+        for (int Y = lo[1]; Y <= hi[1]; Y++) {
+            const size_t n0 = node_at(f, 0, Y, Z);
+            for (int d = 0; d < LAT_NDIR; d++) {
+                const size_t base = (size_t)d * f->nn + n0;
+                for (int X = lo[0]; X <= hi[0]; X++) {
+                    const double m = metric_of(f, f->force[base + (size_t)X]);
+                    if (base + (size_t)X != s && (m > m2 || isnan(m)))
+                        m2 = m;
+                }
+            }
+        }
+    return m2;
+}
+
+/* fast: every decision is one that spring forces within eps = tol_decision F_c of
+ * the exact ones would make (docs/fracture.md). Break the largest estimate f1 (lowest
+ * id on ties) when f1 > F_c, f1 - e1 > F_c - eps and no other spring can exceed
+ * f1 - e1 + 2 eps (M_t + e_t <= f1 - e1 + 2 eps, per tile; the leader's own tile by
+ * its second spring); stop when no tile can hold a spring above F_c + eps. Otherwise
+ * reduce the estimate of the worst tile: a window over it and its largest residual
+ * source, widened when the same pair fails again, or a global solve when the window
+ * would be too large or the global residual is what is too large. Springs within
+ * 2 eps of each other may be picked either way: that is the stated resolution. */
 static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_error *e)
 {
     const double Fc = f->opt.F_c, eps = fast_eps(f);
@@ -1058,17 +1090,36 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
     if (isnan(f->R_per))
         return df_error_set(e, DF_ENUM, "fracture: NaN period residual (numerical failure)");
     const int brk = m1 > Fc;
-    const double thr = (brk ? m1 : Fc) + eps;
     const double E_bg = fast_bg(f), E_max = E_bg + f->opt.amp_shell * rmax;
-    double worst = 0, e1 = 0;
-    size_t wt = SIZE_MAX, wsrc = 0;
+    /* A break of s1 stands on forces within eps of the exact ones when s1 certainly
+     * lies above F_c - eps and no other spring can exceed it by more than 2 eps:
+     * f1 - e1 > F_c - eps and every other upper bound M_t + e_t <= f1 - e1 + 2 eps
+     * (then f' = f_exact + eps at s1 and f_exact - eps elsewhere is such a set of
+     * forces, and s1 is its largest one, above F_c). With e1 <= eps this contains the
+     * rule "e1 <= eps, M_t + e_t <= f1 + eps"; a leader far above its competitors
+     * needs no accurate force of its own. A stop needs every M_t + e_t <= F_c + eps. */
+    double e1 = 0, thr = Fc + eps, worst = 0;
+    size_t wt = SIZE_MAX, wsrc = 0, src1 = t1;
+    if (brk) {
+        e1 = tile_error(f, t1, &src1);
+        thr = m1 - e1 + 2 * eps;
+        double v = (Fc - eps) - (m1 - e1);
+        if (e1 > eps) { /* the other springs of the leader's tile share its error */
+            double v2 = tile_second(f, t1, s1) + e1 - thr;
+            if (v2 > v)
+                v = v2;
+        }
+        if (v > 0) {
+            worst = v;
+            wt = t1;
+            wsrc = src1;
+        }
+    }
     for (size_t t = 0; t < f->ntiles; t++) {
-        if (!(f->tile_m[t] + E_max > thr) && !(brk && t == t1))
+        if ((brk && t == t1) || !(f->tile_m[t] + E_max > thr))
             continue;
         size_t src;
         double et = tile_error(f, t, &src);
-        if (brk && t == t1)
-            e1 = et;
         double viol = f->tile_m[t] + et - thr;
         if (viol > worst) {
             worst = viol;
@@ -1086,7 +1137,15 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
      * likewise, on a periodic lattice, a periods' residual whose term exceeds a quarter
      * of eps (only a global solve moves the periods; the cap keeps the share of its
      * less well known amplification small) */
-    int need_global = f->tile_m[wt] + E_bg > thr - 0.5 * eps || f->opt.amp_period * f->R_per > 0.25 * eps;
+    int need_global = brk && wt == t1 ? E_bg > 0.5 * eps : f->tile_m[wt] + E_bg > thr - 0.5 * eps;
+    /* a competitor no window of its own can bring below the bar: the leader's
+     * window raises the bar, if the leader's error is what is large */
+    if (need_global && brk && wt != t1 && e1 > eps && !(E_bg > 0.5 * eps)) {
+        wt = t1;
+        wsrc = src1;
+        need_global = 0;
+    }
+    need_global = need_global || f->opt.amp_period * f->R_per > 0.25 * eps;
 #ifdef FRAC_DEBUG
     fprintf(stderr, "fast: brk %d m1/Fc %.5f worst tile %zu M/Fc %.5f e %.3g (bg %.3g) viol %.3g eps %.3g src %zu fixw %d nfix %d glob %d\n",
             brk, m1 / Fc, wt, f->tile_m[wt] / Fc, tile_error(f, wt, NULL), E_bg, worst, eps, wsrc, c->fix_w, c->n_fix, need_global);
@@ -1210,9 +1269,15 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
     double mx;
     frac_top(f, &mx);
     keep.verify_checks++;
-    int wrong = mx > thr;
-    if (dec->act == DEC_BREAK && fabs(f->force[dec->sid] - f->save_force[dec->sid]) > eps)
-        wrong = 1;
+    /* right to eps: some forces within eps of the exact ones decide the same (a
+     * stop: no exact force above F_c + eps; a break of s1: its exact force above
+     * F_c - eps and none above it + 2 eps) */
+    int wrong;
+    if (dec->act == DEC_BREAK) {
+        const double fx = metric_of(f, f->force[dec->sid]);
+        wrong = !(fx > Fc - eps) || mx > fx + 2 * eps;
+    } else
+        wrong = mx > thr;
     keep.verify_tol_viol += wrong;
     for (size_t sid = 0; sid < f->nslots; sid++) {
         double fo = metric_of(f, f->save_force[sid]);
@@ -1337,6 +1402,8 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
         /* DEC_BREAK */
         if (f->opt.verify && (rc = fast ? verify_fast(f, &dec, e) : verify_decision(f, dec.sid, dec.estimate, e)))
             return rc;
+        if (fast && dec.estimate > fast_eps(f))
+            f->st.breaks_loose++;
         if ((rc = do_break(f, dec.sid, on_break, ctx, &E_before, e)))
             return rc;
         n++;

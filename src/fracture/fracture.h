@@ -65,6 +65,8 @@ typedef struct frac_stats {
     double verify_max_err;  /* fast: max |f_exact - f_fast| over those springs (lattice units) */
     long verify_tol_viol;   /* fast: decisions wrong by more than the stated bound (see docs/fracture.md) */
     long tile_fixes;        /* fast: window solves that reduce the error estimate near a competitor */
+    long breaks_loose;      /* fast: breaks decided with the leader's own estimate above eps (it stood
+                             * clear of its competitors; its force_over_Fc is known to that estimate) */
     long global_need;       /* fast: global solves because the residual a global solve left was too large */
     long global_cap;        /* fast: ... because eight fixing windows did not suffice */
     long global_size;       /* fast: ... because the fixing window would have been too large */
@@ -105,6 +107,8 @@ double frac_metric(const frac_state *f, size_t sid);
 double frac_force(const frac_state *f, size_t sid);
 /* The cached node residual |F_alpha| of node a (tests: the caches against a fresh evaluation). */
 double frac_residual(const frac_state *f, size_t node);
+/* Cached dE/dx of a node (3 values; |.| = frac_residual): what fast windows start from. */
+const double *frac_gradient(const frac_state *f, size_t node);
 /* Most loaded spring (ties: lowest id) and its metric; SIZE_MAX if none. */
 size_t frac_top(const frac_state *f, double *metric);
 /* fast: the tolerance a step's global solve needs for the decisions that follow it,

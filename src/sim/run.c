@@ -507,6 +507,7 @@ static int write_run_stats(struct sim *s, const char *name, df_error *e)
             s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
     fprintf(f, "tile_fixes\t%ld\nglobal_need\t%ld\nglobal_cap\t%ld\nglobal_size\t%ld\n", fs->tile_fixes,
             fs->global_need, fs->global_cap, fs->global_size);
+    fprintf(f, "breaks_loose\t%ld\n", fs->breaks_loose);
     fprintf(f, "precond_rebuilds\t%ld\n", s->n_precond_rebuilds);
     fprintf(f, "wall_precond_s\t%.3f\nwall_global_cascade_s\t%.3f\n", s->wall_precond,
             fs->wall_global_cascade + s->frac_base.wall_global_cascade);

@@ -20,7 +20,7 @@
 /* The frac_stats fields a checkpoint carries, as counters "frac_<field>" (in this order). */
 #define SIM_FRAC_COUNTERS(X)                                                                                \
     X(breaks) X(relax_box) X(relax_global) X(window_grows) X(iterations) X(inner_global) X(tile_fixes)     \
-    X(global_need) X(global_cap) X(global_size)
+    X(global_need) X(global_cap) X(global_size) X(breaks_loose)
 
 /* log lines of a run whose stderr is not a terminal: one per this many simulated hours */
 #define SIM_LOG_EVERY_H 10.0

@@ -161,10 +161,15 @@ int relax_newton_box(relax_solver *s, const region *R, const relax_options *opt,
         return relax_cg_region(s, R, opt, st, e);
     double *x = L->x, *g = s->g;
     long nge = 0, it = 0, inner = 0;
-    double E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
-    nge++;
+    double E = NAN;
+    if (opt->g_start) /* the caller's gradient of these positions: one box evaluation less */
+        region_copy(R, opt->g_start, g);
+    else {
+        E = lat_kernel(L, LAT_OP_GRAD, x, NULL, g, R->lo, R->hi);
+        nge++;
+    }
     double res = region_max_norm(R, g);
-    if (!isfinite(E) || !isfinite(res))
+    if ((!opt->g_start && !isfinite(E)) || !isfinite(res))
         return df_error_set(e, DF_ENUM, "relax: non-finite energy or force at the start of a window (E = %g)", E);
     box_geom b;
     box_geom_init(&b, R);

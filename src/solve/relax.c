@@ -332,4 +332,5 @@ void relax_options_from_params(const df_params *p, relax_options *opt)
     opt->tol_energy = p->elastic.tol_energy;
     opt->max_iter = p->elastic.max_iter;
     opt->box_newton = 0;
+    opt->g_start = NULL;
 }

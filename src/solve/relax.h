@@ -25,6 +25,8 @@ typedef struct relax_options {
     double tol_energy;    /* for STOP_ENERGY: relative energy change */
     long max_iter;
     int box_newton;       /* FAST method, windows: Newton-CG (boxnewton.c) instead of nonlinear CG */
+    const double *g_start; /* box_newton windows: dE/dx of the box nodes at the start (lattice layout,
+                            * e.g. the caller's cache of the current gradient), NULL: evaluated */
 } relax_options;
 
 typedef struct relax_solver relax_solver;
@@ -49,7 +51,8 @@ void relax_notify_break(relax_solver *s, size_t sid);
  * DF_ENUM (stats still filled) when max_iter is reached, the line search stalls
  * above tol_force, or a NaN appears. Positions are updated in place
  * (lattice_positions). st->energy: total energy for relax_solve; for
- * relax_solve_box the energy of the springs touching the box only. */
+ * relax_solve_box the energy of the springs touching the box only (NaN when g_start
+ * was given and the box needed no step). */
 
 /* Options from df_params: method FAST, elastic.stop/tol_force/tol_energy/max_iter. */
 void relax_options_from_params(const df_params *p, relax_options *opt);
