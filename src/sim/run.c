@@ -84,6 +84,10 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     int rc;
     frac_options fo;
     frac_options_from_params(&fo, p);
+    /* bench hook DRYFRAC_VERIFY=1: every cascade decision checked against an exact solve
+     * of the same state (slow; the counts go to run_stats.tsv as verify_*: this leg only) */
+    const char *ver = getenv("DRYFRAC_VERIFY");
+    fo.verify = ver && atoi(ver) != 0;
     if ((rc = lattice_create(p, &s->lat, e)) || (rc = relax_create(s->lat, &s->solver, e)) ||
         (rc = water_create(p, &s->water, e))) {
         sim_free(s);
@@ -508,6 +512,11 @@ static int write_run_stats(struct sim *s, const char *name, df_error *e)
     fprintf(f, "tile_fixes\t%ld\nglobal_need\t%ld\nglobal_cap\t%ld\nglobal_size\t%ld\n", fs->tile_fixes,
             fs->global_need, fs->global_cap, fs->global_size);
     fprintf(f, "breaks_loose\t%ld\n", fs->breaks_loose);
+    if (fs->verify_checks > 0) /* DRYFRAC_VERIFY=1 (this leg only) */
+        fprintf(f, "verify_checks\t%ld\nverify_wrong\t%ld\nverify_mismatch\t%ld\nverify_max_err_over_estimate\t%.4f\n"
+                   "verify_max_err_over_Fc\t%.4g\n",
+                fs->verify_checks, fs->verify_tol_viol, fs->verify_mismatch, fs->verify_max_ratio_comp,
+                fs->verify_max_err / s->p.elastic.F_c);
     fprintf(f, "precond_rebuilds\t%ld\n", s->n_precond_rebuilds);
     fprintf(f, "wall_precond_s\t%.3f\nwall_global_cascade_s\t%.3f\n", s->wall_precond,
             fs->wall_global_cascade + s->frac_base.wall_global_cascade);
