@@ -1041,36 +1041,14 @@ double frac_step_tolerance(const frac_state *f)
     return fmax(tol, 0.25 * margin / f->opt.amp_global);
 }
 
-/* The largest metric in tile t other than spring s (the tile keeps only its max). */
-static double tile_second(const frac_state *f, size_t t, size_t s)
-{
-    int lo[3], hi[3];
-    tile_box(f, t, lo, hi);
-    double m2 = -INFINITY;
-    for (int Z = lo[2]; Z <= hi[2]; Z++)
-        for (int Y = lo[1]; Y <= hi[1]; Y++) {
-            const size_t n0 = node_at(f, 0, Y, Z);
-            for (int d = 0; d < LAT_NDIR; d++) {
-                const size_t base = (size_t)d * f->nn + n0;
-                for (int X = lo[0]; X <= hi[0]; X++) {
-                    const double m = metric_of(f, f->force[base + (size_t)X]);
-                    if (base + (size_t)X != s && (m > m2 || isnan(m)))
-                        m2 = m;
-                }
-            }
-        }
-    return m2;
-}
-
-/* fast: every decision is one that spring forces within eps = tol_decision F_c of
- * the exact ones would make (docs/fracture.md). Break the largest estimate f1 (lowest
- * id on ties) when f1 > F_c, f1 - e1 > F_c - eps and no other spring can exceed
- * f1 - e1 + 2 eps (M_t + e_t <= f1 - e1 + 2 eps, per tile; the leader's own tile by
- * its second spring); stop when no tile can hold a spring above F_c + eps. Otherwise
- * reduce the estimate of the worst tile: a window over it and its largest residual
- * source, widened when the same pair fails again, or a global solve when the window
- * would be too large or the global residual is what is too large. Springs within
- * 2 eps of each other may be picked either way: that is the stated resolution. */
+/* fast: with eps = tol_decision F_c, break the largest estimate f1 (lowest id on ties)
+ * when f1 > F_c, its error estimate is <= eps and no other tile can hold a spring
+ * whose true force exceeds f1 + eps (M_t + e_t <= f1 + eps); stop when no tile can
+ * hold one above F_c + eps. Otherwise reduce the estimate of the worst tile: a window
+ * over it and its largest residual source, widened when the same pair fails again,
+ * or a global solve when the window would be too large or the global residual is
+ * what is too large. Springs within eps of each other may be picked either way:
+ * that is the stated resolution of the rule. */
 static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_error *e)
 {
     const double Fc = f->opt.F_c, eps = fast_eps(f);
@@ -1090,36 +1068,17 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
     if (isnan(f->R_per))
         return df_error_set(e, DF_ENUM, "fracture: NaN period residual (numerical failure)");
     const int brk = m1 > Fc;
+    const double thr = (brk ? m1 : Fc) + eps;
     const double E_bg = fast_bg(f), E_max = E_bg + f->opt.amp_shell * rmax;
-    /* A break of s1 stands on forces within eps of the exact ones when s1 certainly
-     * lies above F_c - eps and no other spring can exceed it by more than 2 eps:
-     * f1 - e1 > F_c - eps and every other upper bound M_t + e_t <= f1 - e1 + 2 eps
-     * (then f' = f_exact + eps at s1 and f_exact - eps elsewhere is such a set of
-     * forces, and s1 is its largest one, above F_c). With e1 <= eps this contains the
-     * rule "e1 <= eps, M_t + e_t <= f1 + eps"; a leader far above its competitors
-     * needs no accurate force of its own. A stop needs every M_t + e_t <= F_c + eps. */
-    double e1 = 0, thr = Fc + eps, worst = 0;
-    size_t wt = SIZE_MAX, wsrc = 0, src1 = t1;
-    if (brk) {
-        e1 = tile_error(f, t1, &src1);
-        thr = m1 - e1 + 2 * eps;
-        double v = (Fc - eps) - (m1 - e1);
-        if (e1 > eps) { /* the other springs of the leader's tile share its error */
-            double v2 = tile_second(f, t1, s1) + e1 - thr;
-            if (v2 > v)
-                v = v2;
-        }
-        if (v > 0) {
-            worst = v;
-            wt = t1;
-            wsrc = src1;
-        }
-    }
+    double worst = 0, e1 = 0;
+    size_t wt = SIZE_MAX, wsrc = 0;
     for (size_t t = 0; t < f->ntiles; t++) {
-        if ((brk && t == t1) || !(f->tile_m[t] + E_max > thr))
+        if (!(f->tile_m[t] + E_max > thr) && !(brk && t == t1))
             continue;
         size_t src;
         double et = tile_error(f, t, &src);
+        if (brk && t == t1)
+            e1 = et;
         double viol = f->tile_m[t] + et - thr;
         if (viol > worst) {
             worst = viol;
@@ -1137,15 +1096,7 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
      * likewise, on a periodic lattice, a periods' residual whose term exceeds a quarter
      * of eps (only a global solve moves the periods; the cap keeps the share of its
      * less well known amplification small) */
-    int need_global = brk && wt == t1 ? E_bg > 0.5 * eps : f->tile_m[wt] + E_bg > thr - 0.5 * eps;
-    /* a competitor no window of its own can bring below the bar: the leader's
-     * window raises the bar, if the leader's error is what is large */
-    if (need_global && brk && wt != t1 && e1 > eps && !(E_bg > 0.5 * eps)) {
-        wt = t1;
-        wsrc = src1;
-        need_global = 0;
-    }
-    need_global = need_global || f->opt.amp_period * f->R_per > 0.25 * eps;
+    int need_global = f->tile_m[wt] + E_bg > thr - 0.5 * eps || f->opt.amp_period * f->R_per > 0.25 * eps;
 #ifdef FRAC_DEBUG
     fprintf(stderr, "fast: brk %d m1/Fc %.5f worst tile %zu M/Fc %.5f e %.3g (bg %.3g) viol %.3g eps %.3g src %zu fixw %d nfix %d glob %d\n",
             brk, m1 / Fc, wt, f->tile_m[wt] / Fc, tile_error(f, wt, NULL), E_bg, worst, eps, wsrc, c->fix_w, c->n_fix, need_global);
@@ -1269,15 +1220,9 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
     double mx;
     frac_top(f, &mx);
     keep.verify_checks++;
-    /* right to eps: some forces within eps of the exact ones decide the same (a
-     * stop: no exact force above F_c + eps; a break of s1: its exact force above
-     * F_c - eps and none above it + 2 eps) */
-    int wrong;
-    if (dec->act == DEC_BREAK) {
-        const double fx = metric_of(f, f->force[dec->sid]);
-        wrong = !(fx > Fc - eps) || mx > fx + 2 * eps;
-    } else
-        wrong = mx > thr;
+    int wrong = mx > thr;
+    if (dec->act == DEC_BREAK && fabs(f->force[dec->sid] - f->save_force[dec->sid]) > eps)
+        wrong = 1;
     keep.verify_tol_viol += wrong;
     for (size_t sid = 0; sid < f->nslots; sid++) {
         double fo = metric_of(f, f->save_force[sid]);
@@ -1402,8 +1347,6 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
         /* DEC_BREAK */
         if (f->opt.verify && (rc = fast ? verify_fast(f, &dec, e) : verify_decision(f, dec.sid, dec.estimate, e)))
             return rc;
-        if (fast && dec.estimate > fast_eps(f))
-            f->st.breaks_loose++;
         if ((rc = do_break(f, dec.sid, on_break, ctx, &E_before, e)))
             return rc;
         n++;

@@ -65,8 +65,6 @@ typedef struct frac_stats {
     double verify_max_err;  /* fast: max |f_exact - f_fast| over those springs (lattice units) */
     long verify_tol_viol;   /* fast: decisions wrong by more than the stated bound (see docs/fracture.md) */
     long tile_fixes;        /* fast: window solves that reduce the error estimate near a competitor */
-    long breaks_loose;      /* fast: breaks decided with the leader's own estimate above eps (it stood
-                             * clear of its competitors; its force_over_Fc is known to that estimate) */
     long global_need;       /* fast: global solves because the residual a global solve left was too large */
     long global_cap;        /* fast: ... because eight fixing windows did not suffice */
     long global_size;       /* fast: ... because the fixing window would have been too large */

@@ -88,6 +88,11 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
      * of the same state (slow; the counts go to run_stats.tsv as verify_*: this leg only) */
     const char *ver = getenv("DRYFRAC_VERIFY");
     fo.verify = ver && atoi(ver) != 0;
+    const char *dump = getenv("DRYFRAC_VERIFY_DUMP"); /* bench/fit_fast_bound.py's input */
+    if (fo.verify && dump && !(s->verify_dump = fo.verify_dump = fopen(dump, "w"))) {
+        sim_free(s);
+        return df_error_set(e, DF_EIO, "run: cannot write %s (DRYFRAC_VERIFY_DUMP)", dump);
+    }
     if ((rc = lattice_create(p, &s->lat, e)) || (rc = relax_create(s->lat, &s->solver, e)) ||
         (rc = water_create(p, &s->water, e))) {
         sim_free(s);
@@ -511,7 +516,6 @@ static int write_run_stats(struct sim *s, const char *name, df_error *e)
             s->wall_water, s->wall_step_relax, s->wall_cascade, s->wall_output);
     fprintf(f, "tile_fixes\t%ld\nglobal_need\t%ld\nglobal_cap\t%ld\nglobal_size\t%ld\n", fs->tile_fixes,
             fs->global_need, fs->global_cap, fs->global_size);
-    fprintf(f, "breaks_loose\t%ld\n", fs->breaks_loose);
     if (fs->verify_checks > 0) /* DRYFRAC_VERIFY=1 (this leg only) */
         fprintf(f, "verify_checks\t%ld\nverify_wrong\t%ld\nverify_mismatch\t%ld\nverify_max_err_over_estimate\t%.4f\n"
                    "verify_max_err_over_Fc\t%.4g\n",
@@ -578,6 +582,8 @@ void sim_free(struct sim *s)
         return;
     if (s->f_cracks)
         fclose(s->f_cracks);
+    if (s->verify_dump)
+        fclose(s->verify_dump);
     if (s->f_depth)
         fclose(s->f_depth);
     if (s->f_front)

@@ -20,7 +20,7 @@
 /* The frac_stats fields a checkpoint carries, as counters "frac_<field>" (in this order). */
 #define SIM_FRAC_COUNTERS(X)                                                                                \
     X(breaks) X(relax_box) X(relax_global) X(window_grows) X(iterations) X(inner_global) X(tile_fixes)     \
-    X(global_need) X(global_cap) X(global_size) X(breaks_loose)
+    X(global_need) X(global_cap) X(global_size)
 
 /* log lines of a run whose stderr is not a terminal: one per this many simulated hours */
 #define SIM_LOG_EVERY_H 10.0
@@ -59,6 +59,7 @@ struct sim {
     double last_ckpt_wall;    /* [runtime] wall clock of the last checkpoint (progress_now) */
     double ckpt_t_h;          /* [runtime] simulated time of the checkpoint on disk (-1: none yet) */
     long test_stop_break;     /* [runtime] test hook DRYFRAC_STOP_AT_BREAK=n: raise *stop at the n-th cascade break */
+    FILE *verify_dump;        /* [runtime] bench hook DRYFRAC_VERIFY_DUMP=FILE (with DRYFRAC_VERIFY=1): calibration lines */
     double test_slow_h;       /* [runtime] test hook DRYFRAC_SLOW_AFTER_H=h: 50 ms of wall time per step from h on (outputs unchanged; interrupt tests) */
 
     /* per-layer crack counters (layer of a spring = min(Z, Z+dZ), its upper end) */
