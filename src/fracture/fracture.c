@@ -39,6 +39,7 @@ struct frac_state {
     double *tile_m, *tile_r;
     size_t *tile_s;
     double *tile_w; /* amp_shell x decay, by tile distance (tile_error) */
+    double *tile_a; /* ntz: the depth factor of the shell term of a tile layer (tile_error) */
     int *tile_kx, *tile_ky; /* ntx^2, nty^2: tile distance k per axis pair (wrapped, conservative, on periodic lattices) */
     double R_bg;
     /* periodic lattices only (gxy NULL on free ones): the periods' generalised gradient
@@ -154,6 +155,17 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     o->amp_period = 3.0;
     o->decay_len = 3.0;
     o->decay_pow = 0.4;
+    /* the shell term grows with the depth of the spring (2026-12-21, the verify mode at
+     * 50^3 itself, DRYFRAC_VERIFY on stretches of a run): with A = 3 alone the worst
+     * error/estimate by tile layer Z/4 was 0.72, 0.95, 1.05, 0.89, 1.44, 0.57, 0.90, 1.20
+     * (layers 0-7; 50^3 stretches at 80, 100, 140 and 160 h). Deep in the sample the
+     * sources surround a spring in a full space, near the surface in a half space, and
+     * there the front is surrounded by many moderate shells whose errors add up (the
+     * worst 50^3 springs had ~0.4 eps/A in every tile 5-21 nodes around). x min(2,
+     * 1 + 0.25 layer) leaves at most 0.78 on every dump (bench/RESULTS.md; windows to
+     * 0.3 eps/A as before: to 0.3 eps/(2A) the 50^3 onset stretch took 7 % longer) */
+    o->depth_gain = 0.25;
+    o->depth_cap = 2.0;
     /* the cost knobs of the fast rule (none changes what a decision guarantees), from
      * the 50^3 stretch 80.0 -> 80.5 h side by side (bench/RESULTS.md, 2026-12-18):
      * half-width 9 after a break (7 until the window solves got 1.7x cheaper,
@@ -224,14 +236,17 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     f->tile_s = malloc(f->ntiles * sizeof(size_t));
     const int ntmax = f->ntx > f->nty ? (f->ntx > f->ntz ? f->ntx : f->ntz) : (f->nty > f->ntz ? f->nty : f->ntz);
     f->tile_w = malloc((size_t)ntmax * sizeof(double));
+    f->tile_a = malloc((size_t)f->ntz * sizeof(double));
     f->tile_kx = malloc((size_t)f->ntx * f->ntx * sizeof(int));
     f->tile_ky = malloc((size_t)f->nty * f->nty * sizeof(int));
-    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_w || !f->tile_kx || !f->tile_ky) {
+    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_w || !f->tile_a || !f->tile_kx || !f->tile_ky) {
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
     }
     for (int k = 0; k < ntmax; k++)
         f->tile_w[k] = f->opt.amp_shell * pow(1.0 + (double)tile_gap_k(k) / f->opt.decay_len, -f->opt.decay_pow);
+    for (int z = 0; z < f->ntz; z++)
+        f->tile_a[z] = fmin(f->opt.depth_cap, 1.0 + f->opt.depth_gain * z);
     const int per = lattice_periodic(lat);
     for (int i = 0; i < f->ntx; i++)
         for (int j = 0; j < f->ntx; j++)
@@ -277,6 +292,7 @@ void frac_free(frac_state *f)
     free(f->tile_r);
     free(f->tile_s);
     free(f->tile_w);
+    free(f->tile_a);
     free(f->tile_kx);
     free(f->gxy);
     free(f->tile_ky);
@@ -995,7 +1011,7 @@ static double tile_error(const frac_state *f, size_t t, size_t *src)
     }
     if (src)
         *src = bs;
-    return fast_bg(f) + best;
+    return fast_bg(f) + best * f->tile_a[tz];
 }
 
 static size_t tile_of_node(const frac_state *f, int X, int Y, int Z)
@@ -1069,11 +1085,12 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
         return df_error_set(e, DF_ENUM, "fracture: NaN period residual (numerical failure)");
     const int brk = m1 > Fc;
     const double thr = (brk ? m1 : Fc) + eps;
-    const double E_bg = fast_bg(f), E_max = E_bg + f->opt.amp_shell * rmax;
+    const double E_bg = fast_bg(f), E_max = E_bg + f->opt.amp_shell * rmax; /* x the depth factor of a tile layer */
+    const size_t plane = (size_t)f->ntx * f->nty;
     double worst = 0, e1 = 0;
     size_t wt = SIZE_MAX, wsrc = 0;
     for (size_t t = 0; t < f->ntiles; t++) {
-        if (!(f->tile_m[t] + E_max > thr) && !(brk && t == t1))
+        if (!(f->tile_m[t] + E_bg + (E_max - E_bg) * f->tile_a[t / plane] > thr) && !(brk && t == t1))
             continue;
         size_t src;
         double et = tile_error(f, t, &src);

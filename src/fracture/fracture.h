@@ -31,6 +31,8 @@ typedef struct frac_options {
     double amp_period; /* fast, periodic lattices: ... + amp_period x the periods' residual (lattice_period_residual) */
     double decay_len;  /* fast: decay(d) = (1 + d / decay_len)^-decay_pow, d in nodes */
     double decay_pow;
+    double depth_gain; /* fast: the shell term x min(depth_cap, 1 + depth_gain x the tile layer Z/4 of the spring) */
+    double depth_cap;
     int fast_window0;  /* fast: half-width of the window solved after a break */
     double fast_window_min; /* fast: windows up to max(this many nodes, window_max_frac) before a global solve */
     int fast_fix_max;  /* fast: fixing windows per decision before a global solve */
