@@ -158,7 +158,8 @@ void frac_options_from_params(frac_options *o, const df_params *p)
     /* the shell term grows with the depth of the spring (2026-12-21, the verify mode at
      * 50^3 itself, DRYFRAC_VERIFY on stretches of a run): with A = 3 alone the worst
      * error/estimate by tile layer Z/4 was 0.72, 0.95, 1.05, 0.89, 1.44, 0.57, 0.90, 1.20
-     * (layers 0-7; 50^3 stretches at 80, 100, 140 and 160 h). Deep in the sample the
+     * (layers 0-7, over the 16x16x50, 24^3 and 32^3 dumps and the 50^3 stretches at 80,
+     * 100, 140 and 160 h; at 140 h one decision was wrong beyond eps). Deep in the sample the
      * sources surround a spring in a full space, near the surface in a half space, and
      * there the front is surrounded by many moderate shells whose errors add up (the
      * worst 50^3 springs had ~0.4 eps/A in every tile 5-21 nodes around). x min(2,
@@ -980,7 +981,8 @@ static inline double fast_bg(const frac_state *f)
  * the exact equilibrium (docs/fracture.md): fast_bg (amp_global x the residual the
  * last global solve left everywhere; periodic: + the periods' term), plus amp_shell
  * x the largest tile residual weighted by its decay (1 + d/decay_len)^-decay_pow with
- * the Chebyshev node distance d between the tiles (window shells: their residual is balanced and acts locally).
+ * the Chebyshev node distance d between the tiles (window shells: their residual is balanced and acts locally),
+ * times the depth factor of tile t's layer (tile_a: min(depth_cap, 1 + depth_gain Z/4)).
  * *src gets the tile of that largest term. */
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
