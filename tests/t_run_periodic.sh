@@ -17,6 +17,42 @@ PY=/usr/bin/python3
 T=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_trunper.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
 fail=0
+
+# max_intact DIR BOUND LABEL: at the snapshots t = 100 and 150 h no intact spring
+# carries more than BOUND F_c
+max_intact() {
+    for t in 100 150; do
+        awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i }
+                    NR > 1 && $c["broken"] == 0 && $c["force_over_Fc"] > m { m = $c["force_over_Fc"] }
+                    END { printf "  '"$3"'t = '$t' h: max intact force %.4f F_c\n", m; exit !(m <= '"$2"') }' "$1/springs_$t.tsv" \
+            && ok "${3}t = $t h: no intact spring over $2 F_c" || bad "${3}t = $t h: a spring over $2 F_c"
+    done
+}
+
+# interrupt_resume REF DIR N WAIT LABEL ARGS...: run ARGS into DIR, SIGTERM it once
+# cracks.tsv has N lines (waiting at most WAIT tenths of a second), resume, and compare
+# every output with the uninterrupted run REF
+interrupt_resume() {
+    ref=$1 dir=$2 half=$3 wmax=$4 lab=$5
+    shift 5
+    "$D" run "$@" -s run.threads=2 -s run.checkpoint_every_h=7 -o "$dir" > "$T/log" 2>&1 &
+    pid=$!
+    i=0
+    while [ $i -lt "$wmax" ] && [ "$({ wc -l < "$dir/cracks.tsv"; } 2> /dev/null || echo 0)" -lt "$half" ]; do
+        sleep 0.1
+        i=$((i + 1))
+    done
+    kill -TERM $pid 2> /dev/null
+    wait $pid
+    rc=$?
+    "$D" resume "$dir" > "$T/log2" 2>&1 || { bad "${lab}resume"; cat "$T/log2"; }
+    same=1
+    for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
+        cmp -s "$ref/$f" "$dir/$f" || { same=0; echo "  $f differs"; }
+    done
+    [ $same = 1 ] && [ $rc -eq 6 ] && ok "${lab}SIGTERM (exit $rc) + resume: outputs bit for bit" ||
+        bad "${lab}resume (first leg exit $rc)"
+}
 ok() { echo "ok: $1"; }
 bad() { echo "FAIL: $1"; fail=1; }
 P0="-s lattice.N_x=8 -s lattice.N_y=8 -s lattice.N_z=8 -s lattice.boundary_xy=periodic
@@ -29,27 +65,10 @@ awk -F'\t' 'NR > 1 { if ($3 < 0 || $3 > 7 || $4 < 0 || $4 > 7 || $5 < 0 || $5 > 
                      if (($3 == 7 && $6 == 1) || ($4 == 7 && $7 == 1) || ($4 == 0 && $7 == -1)) seam++ }
             END { printf "  %d seam springs broken\n", seam; exit bad || seam == 0 }' "$T/a/cracks.tsv" \
     && ok "$n breaks, inside 0..7 x 0..7, springs across the seam among them" || bad "crack indices / no seam breaks"
-for t in 100 150; do
-    awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i }
-                NR > 1 && $c["broken"] == 0 && $c["force_over_Fc"] > m { m = $c["force_over_Fc"] }
-                END { printf "  t = '$t' h: max intact force %.4f F_c\n", m; exit !(m <= 1) }' "$T/a/springs_$t.tsv" \
-        && ok "t = $t h: no intact spring over F_c" || bad "t = $t h: a spring over F_c"
-done
+max_intact "$T/a" 1 ""
 
 # SIGTERM mid-run, resume: every output as the uninterrupted run's
-"$D" run $P -s run.threads=2 -s run.checkpoint_every_h=7 -o "$T/b" > "$T/log" 2>&1 &
-pid=$!
-i=0
-while [ $i -lt 200 ] && [ "$({ wc -l < "$T/b/cracks.tsv"; } 2> /dev/null || echo 0)" -lt $((n / 2)) ]; do sleep 0.1; i=$((i + 1)); done
-kill -TERM $pid 2> /dev/null
-wait $pid
-rc=$?
-"$D" resume "$T/b" > "$T/log2" 2>&1 || { bad "resume"; cat "$T/log2"; }
-same=1
-for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
-    cmp -s "$T/a/$f" "$T/b/$f" || { same=0; echo "  $f differs"; }
-done
-[ $same = 1 ] && [ $rc -eq 6 ] && ok "SIGTERM (exit $rc) + resume: outputs bit for bit" || bad "resume (first leg exit $rc)"
+interrupt_resume "$T/a" "$T/b" $((n / 2)) 200 "" $P
 h5dump -d /arrays/periods "$T/b/checkpoint.h5" > /dev/null 2>&1 && ok "checkpoint holds arrays/periods" || bad "no periods in the checkpoint"
 # the current-Hessian multigrid (the run switches to it at 73.5 h): its stored geometry
 # holds the periods after the positions, 3n + 2 = 3 * 8 * 8 * 9 + 2 values
@@ -92,25 +111,8 @@ nf=$(($(wc -l < "$T/fa/cracks.tsv") - 1))
 awk -F'\t' 'NR > 1 { if (($3 == 11 && $6 == 1) || ($4 == 11 && $7 == 1) || ($4 == 0 && $7 == -1)) seam++ }
             END { printf "  %d seam springs broken\n", seam; exit seam == 0 }' "$T/fa/cracks.tsv" \
     && ok "relax = fast: $nf breaks, springs across the seam among them" || bad "fast: no seam breaks"
-for t in 100 150; do
-    awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i }
-                NR > 1 && $c["broken"] == 0 && $c["force_over_Fc"] > m { m = $c["force_over_Fc"] }
-                END { printf "  fast, t = '$t' h: max intact force %.4f F_c\n", m; exit !(m <= 1.01) }' "$T/fa/springs_$t.tsv" \
-        && ok "fast, t = $t h: no intact spring over F_c (1 + tol_decision)" || bad "fast, t = $t h: a spring over the bound"
-done
+max_intact "$T/fa" 1.01 "fast, "   # F_c (1 + tol_decision)
 "$D" run $PF -s run.threads=1 -o "$T/fc" > "$T/log" 2>&1 && cmp -s "$T/fa/cracks.tsv" "$T/fc/cracks.tsv" \
     && ok "fast: 1 and 2 threads give the same cracks.tsv" || bad "fast: thread count changes the run"
-"$D" run $PF -s run.threads=2 -s run.checkpoint_every_h=7 -o "$T/fb" > "$T/log" 2>&1 &
-pid=$!
-i=0
-while [ $i -lt 300 ] && [ "$({ wc -l < "$T/fb/cracks.tsv"; } 2> /dev/null || echo 0)" -lt $((nf / 2)) ]; do sleep 0.1; i=$((i + 1)); done
-kill -TERM $pid 2> /dev/null
-wait $pid
-rc=$?
-"$D" resume "$T/fb" > "$T/log2" 2>&1 || { bad "fast resume"; cat "$T/log2"; }
-same=1
-for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv springs_100.tsv nodes_150.tsv lattice_150.vtu; do
-    cmp -s "$T/fa/$f" "$T/fb/$f" || { same=0; echo "  $f differs"; }
-done
-[ $same = 1 ] && [ $rc -eq 6 ] && ok "fast: SIGTERM (exit $rc) + resume: outputs bit for bit" || bad "fast resume (first leg exit $rc)"
+interrupt_resume "$T/fa" "$T/fb" $((nf / 2)) 300 "fast: " $PF
 exit $fail
