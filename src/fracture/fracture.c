@@ -42,13 +42,13 @@ struct frac_state {
     double *tile_a; /* ntz: the depth factor of the shell term of a tile layer (tile_error) */
     int *tile_kx, *tile_ky; /* ntx^2, nty^2: tile distance k per axis pair (wrapped, conservative, on periodic lattices) */
     double R_bg;
-    /* periodic lattices only (gxy NULL on free ones): the periods' generalised gradient
+    /* periodic lattices only (periodic = 0 on free ones): the periods' generalised gradient
      * G = dE/dL + sum_i (X_i/N_x) dE/dx_i (x; likewise y), the gradient along the uniform
      * strain of the layer (relax.c's reduced coordinates), kept from the cached node
-     * gradients: gxy (x, y components of dE/dx per node), mom (the sum), dEdL (the seam
+     * gradients (grad, its x and y components), mom (the sum), dEdL (the seam
      * springs' part), G0 (G after the last global solve); R_per: |G - G0| per node of
      * the section (the units of lattice_period_residual) */
-    double *gxy;
+    int periodic;
     double *grad; /* 3 nn: dE/dx per node, the vectors whose norms res holds (fast windows start from it) */
     double mom[2], dEdL[2], G0[2], G0_keep[2];
     double R_per;
@@ -255,10 +255,7 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     for (int i = 0; i < f->nty; i++)
         for (int j = 0; j < f->nty; j++)
             f->tile_ky[i * f->nty + j] = tile_axis_k(i, j, f->sy, per);
-    if (per && !(f->gxy = malloc(2 * f->nn * sizeof(double)))) {
-        frac_free(f);
-        return df_error_set(e, DF_EMEM, "fracture: out of memory (period gradient cache)");
-    }
+    f->periodic = per;
     if (f->opt.verify) {
         f->save_pos = malloc(lattice_n_dof(lat) * sizeof(double));
         f->save_force = malloc(f->nslots * sizeof(double));
@@ -295,7 +292,6 @@ void frac_free(frac_state *f)
     free(f->tile_w);
     free(f->tile_a);
     free(f->tile_kx);
-    free(f->gxy);
     free(f->tile_ky);
     free(f);
 }
@@ -332,8 +328,6 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                     const double *q = g + 3 * a;
                     f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
                     f->grad[3 * a] = q[0], f->grad[3 * a + 1] = q[1], f->grad[3 * a + 2] = q[2];
-                    if (f->gxy)
-                        f->gxy[2 * a] = q[0], f->gxy[2 * a + 1] = q[1];
                     continue;
                 }
                 double F[3] = {0, 0, 0};
@@ -361,8 +355,6 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
                 f->res[a] = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
                 /* F is the force on a, -dE/dx_a */
                 f->grad[3 * a] = -F[0], f->grad[3 * a + 1] = -F[1], f->grad[3 * a + 2] = -F[2];
-                if (f->gxy)
-                    f->gxy[2 * a] = -F[0], f->gxy[2 * a + 1] = -F[1];
             }
 }
 
@@ -374,7 +366,7 @@ static void moment_box(const frac_state *f, const int lo[3], const int hi[3], do
     for (int Z = lo[2]; Z <= hi[2]; Z++)
         for (int Y = lo[1]; Y <= hi[1]; Y++)
             for (int X = lo[0]; X <= hi[0]; X++) {
-                const double *q = f->gxy + 2 * node_at(f, X, Y, Z);
+                const double *q = f->grad + 3 * node_at(f, X, Y, Z);
                 m[0] += (double)X / f->sx * q[0];
                 m[1] += (double)Y / f->sy * q[1];
             }
@@ -538,7 +530,7 @@ static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const 
     clip_box(f, lo1, hi1, a, b);
     int seam = 0;
     double m_old[2];
-    if (f->gxy) {
+    if (f->periodic) {
         const lat_stencil S = lattice_stencil(f->lat);
         seam = !lat_st_box_inside(&S, lo, hi);
         if (seam) {
@@ -553,7 +545,7 @@ static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const 
     }
     update_forces(f, a, b);
     update_residuals_g(f, a, b, g, lo, hi);
-    if (f->gxy) {
+    if (f->periodic) {
         double m_new[2];
         moment_box(f, a, b, m_new);
         f->mom[0] += m_new[0] - m_old[0];
@@ -591,10 +583,7 @@ static void refresh_all(frac_state *f, const double *g)
         }
     } else
         update_residuals(f, lo, hi);
-    if (f->gxy) {
-        if (g)
-            for (size_t a = 0; a < f->nn; a++)
-                f->gxy[2 * a] = g[3 * a], f->gxy[2 * a + 1] = g[3 * a + 1];
+    if (f->periodic) {
         moment_box(f, lo, hi, f->mom);
         lattice_period_gradient_now(f->lat, f->dEdL);
         f->G0[0] = f->dEdL[0] + f->mom[0];
@@ -816,7 +805,7 @@ static void verify_restore(frac_state *f, frac_stats *keep, double R_bg)
     memcpy(lattice_positions(f->lat), f->save_pos, lattice_n_dof(f->lat) * sizeof(double));
     frac_refresh(f);
     f->R_bg = R_bg;
-    if (f->gxy) { /* the baseline of the periods' term: the last global solve's, as R_bg */
+    if (f->periodic) { /* the baseline of the periods' term: the last global solve's, as R_bg */
         f->G0[0] = f->G0_keep[0], f->G0[1] = f->G0_keep[1];
         period_update(f);
     }
@@ -1087,12 +1076,13 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
         return df_error_set(e, DF_ENUM, "fracture: NaN period residual (numerical failure)");
     const int brk = m1 > Fc;
     const double thr = (brk ? m1 : Fc) + eps;
-    const double E_bg = fast_bg(f), E_max = E_bg + f->opt.amp_shell * rmax; /* x the depth factor of a tile layer */
+    /* no tile's shell term exceeds amp_shell rmax x its layer's depth factor */
+    const double E_bg = fast_bg(f), shell_max = f->opt.amp_shell * rmax;
     const size_t plane = (size_t)f->ntx * f->nty;
     double worst = 0, e1 = 0;
     size_t wt = SIZE_MAX, wsrc = 0;
     for (size_t t = 0; t < f->ntiles; t++) {
-        if (!(f->tile_m[t] + E_bg + (E_max - E_bg) * f->tile_a[t / plane] > thr) && !(brk && t == t1))
+        if (!(f->tile_m[t] + E_bg + shell_max * f->tile_a[t / plane] > thr) && !(brk && t == t1))
             continue;
         size_t src;
         double et = tile_error(f, t, &src);
