@@ -7,7 +7,7 @@
 # solves' multigrid); 1 and 2
 # threads agree; an ensemble of periodic members runs; the VTK snapshot
 # reads back; polygons (cells wrap: none touches a side) and figures run on it;
-# certified gives the exact run; fast (the default rule) runs on periodic lattices:
+# certified breaks the exact run's springs (windows wrap); fast (the default rule) runs on periodic lattices:
 # 1 and 2 threads agree bit for bit, SIGTERM + resume gives the uninterrupted run's
 # outputs, springs across the seam break, and no intact spring is over
 # F_c (1 + tol_decision) at the snapshots.
@@ -98,10 +98,14 @@ fi
     -s time.t_end_h=150 -s run.progress=off --seeds 1-2 --jobs 2 -o "$T/ens" > "$T/log" 2>&1 &&
     [ -s "$T/ens/ensemble_depth.tsv" ] && ok "ensemble of 2 periodic members" || { bad "periodic ensemble"; tail -3 "$T/log"; }
 
-# certified: at 8^3 every window touches the seam and is solved globally: the exact run
-# (tests/test_periodic_cascade.c has windows off the seam, every decision verified)
-"$D" run $P0 -s elastic.relax=certified -o "$T/cert" > "$T/log" 2>&1 && cmp -s "$T/a/cracks.tsv" "$T/cert/cracks.tsv" \
-    && ok "relax = certified: the exact run's cracks.tsv" || bad "certified differs from exact"
+# certified: its windows wrap across the seam (lattice_window.c) and are accepted when
+# the residual is below the decision gap or tol_force: the exact run's springs, the same
+# set; near-ties closer than tol_force may swap their order or step (at 8^3 two do).
+# tests/test_periodic_cascade.c verifies every decision of a certified cascade.
+"$D" run $P0 -s elastic.relax=certified -o "$T/cert" > "$T/log" 2>&1 &&
+    [ "$(cut -f3-8 "$T/a/cracks.tsv" | sort)" = "$(cut -f3-8 "$T/cert/cracks.tsv" | sort)" ] &&
+    [ "$(awk -F'\t' '$1 == "relax_box" { print $2 }' "$T/cert/run_stats.tsv")" -gt 100 ] \
+    && ok "relax = certified: the exact run's broken springs, with wrapped window solves" || bad "certified differs from exact"
 
 # fast on periodic lattices (docs/periodic.md): 12 x 12 x 8, windows off the seam exist
 PF="-s lattice.N_x=12 -s lattice.N_y=12 -s lattice.N_z=8 -s lattice.boundary_xy=periodic -s elastic.relax=fast

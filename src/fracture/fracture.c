@@ -304,6 +304,18 @@ static size_t box_nodes(const int lo[3], const int hi[3])
     return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
 }
 
+/* 1 if node (X, Y, Z) of the node array lies in the clip_box'ed box [lo, hi]
+ * (on periodic lattices, in its wrapped part too). */
+static inline int in_box(const frac_state *f, int X, int Y, int Z, const int lo[3], const int hi[3])
+{
+    if (Z < lo[2] || Z > hi[2])
+        return 0;
+    if (!f->periodic)
+        return X >= lo[0] && X <= hi[0] && Y >= lo[1] && Y <= hi[1];
+    const int dx = X - lo[0] + (X < lo[0] ? f->sx : 0), dy = Y - lo[1] + (Y < lo[1] ? f->sy : 0);
+    return dx <= hi[0] - lo[0] && dy <= hi[1] - lo[1];
+}
+
 static void update_forces(frac_state *f, const int lo[3], const int hi[3])
 {
     lattice_spring_forces_box(f->lat, lo, hi, f->force);
@@ -324,7 +336,7 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
         for (int Y = lo[1]; Y <= hi[1]; Y++)
             for (int X = lo[0]; X <= hi[0]; X++) {
                 size_t a = node_at(f, X, Y, Z);
-                if (g && X >= glo[0] && X <= ghi[0] && Y >= glo[1] && Y <= ghi[1] && Z >= glo[2] && Z <= ghi[2]) {
+                if (g && in_box(f, X, Y, Z, glo, ghi)) {
                     const double *q = g + 3 * a;
                     f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
                     f->grad[3 * a] = q[0], f->grad[3 * a + 1] = q[1], f->grad[3 * a + 2] = q[2];
@@ -503,62 +515,103 @@ static void update_tiles(frac_state *f, const int a[3], const int b[3])
     }
 }
 
+/* Boxes: clipped to the lattice on free lattices. On periodic ones x and y are
+ * unwrapped coordinates (a window may pass the seam, lattice_window.c): clip_box
+ * clips z, moves the box so that lo is in [0, N) (hi may pass N - 1: the box wraps)
+ * and makes a box at least one period wide the whole row [0, N - 1]. */
 static void clip_box(const frac_state *f, const int lo[3], const int hi[3], int clo[3], int chi[3])
 {
     int s[3] = {f->sx, f->sy, f->sz};
     for (int i = 0; i < 3; i++) {
+        if (f->periodic && i < 2) {
+            if (hi[i] - lo[i] + 1 >= s[i]) {
+                clo[i] = 0;
+                chi[i] = s[i] - 1;
+            } else {
+                const int k = lo[i] >= 0 ? lo[i] / s[i] : -((-lo[i] + s[i] - 1) / s[i]);
+                clo[i] = lo[i] - k * s[i];
+                chi[i] = hi[i] - k * s[i];
+            }
+            continue;
+        }
         clo[i] = lo[i] < 0 ? 0 : lo[i];
         chi[i] = hi[i] > s[i] - 1 ? s[i] - 1 : hi[i];
     }
 }
 
-/* After nodes in [lo,hi] moved (or a spring with an end there broke): every
- * force with an end in the box, residuals of the box and its 1-node shell (inside
- * the box from g, the solver's gradient there, when g is given).
- * Periodic lattices: the box and its shell do not wrap. Where the box reaches a seam
- * (lo = 0 or hi = N - 1 in x or y: a spring with an end in the box may start at
- * N - 1 across the seam, a shell node may sit at the other side), the update covers
- * the full rows of that axis instead — conservative, never stale. The periods'
- * gradient G (R_per) follows the cached node gradients of the updated box; its seam
- * springs' part dE/dL is recomputed only there (a box off the seam moves no seam
- * spring). */
+/* The pieces of a clip_box'ed box inside the node array: the box itself, or on a
+ * periodic lattice, where it wraps, its parts on either side of the seam (up to 2 x 2).
+ * Returns their number. */
+static int box_pieces(const frac_state *f, const int lo[3], const int hi[3], int plo[4][3], int phi[4][3])
+{
+    const int s[2] = {f->sx, f->sy};
+    int alo[2][2], ahi[2][2], na[2];
+    for (int c = 0; c < 2; c++) {
+        alo[c][0] = lo[c];
+        ahi[c][0] = hi[c];
+        na[c] = 1;
+        if (f->periodic && hi[c] > s[c] - 1) {
+            ahi[c][0] = s[c] - 1;
+            alo[c][1] = 0;
+            ahi[c][1] = hi[c] - s[c];
+            na[c] = 2;
+        }
+    }
+    int n = 0;
+    for (int b = 0; b < na[1]; b++)
+        for (int a = 0; a < na[0]; a++, n++) {
+            plo[n][0] = alo[0][a], phi[n][0] = ahi[0][a];
+            plo[n][1] = alo[1][b], phi[n][1] = ahi[1][b];
+            plo[n][2] = lo[2], phi[n][2] = hi[2];
+        }
+    return n;
+}
+
+/* After nodes in [lo,hi] (clip_box'ed) moved, or a spring with an end there broke:
+ * every force with an end in the box, residuals of the box and its 1-node shell
+ * (inside the box from g, the solver's gradient there, when g is given), and the
+ * tiles and rows over them. Periodic lattices: the box and its shell wrap across the
+ * seam (box_pieces); all forces are updated before any residual, which may read a
+ * spring of another piece. The periods' gradient G (R_per) follows the cached node
+ * gradients of the updated nodes; its seam springs' part dE/dL is recomputed only
+ * when the box reaches a seam (a box off it moves no seam spring). */
 static void update_box_g(frac_state *f, const int lo[3], const int hi[3], const double *g)
 {
     double t0 = progress_now();
     int lo1[3] = {lo[0] - 1, lo[1] - 1, lo[2] - 1}, hi1[3] = {hi[0] + 1, hi[1] + 1, hi[2] + 1};
-    int a[3], b[3];
+    int a[3], b[3], plo[4][3], phi[4][3];
     clip_box(f, lo1, hi1, a, b);
-    int seam = 0;
-    double m_old[2];
+    const int np = box_pieces(f, a, b, plo, phi);
+    double m_old[2] = {0, 0}, m[2];
+    if (f->periodic)
+        for (int k = 0; k < np; k++) {
+            moment_box(f, plo[k], phi[k], m);
+            m_old[0] += m[0], m_old[1] += m[1];
+        }
+    for (int k = 0; k < np; k++)
+        update_forces(f, plo[k], phi[k]);
+    for (int k = 0; k < np; k++)
+        update_residuals_g(f, plo[k], phi[k], g, lo, hi);
     if (f->periodic) {
         const lat_stencil S = lattice_stencil(f->lat);
-        seam = !lat_st_box_inside(&S, lo, hi);
-        if (seam) {
-            const int s[2] = {f->sx, f->sy};
-            for (int c = 0; c < 2; c++)
-                if (lo[c] < 1 || hi[c] > s[c] - 2) {
-                    a[c] = 0;
-                    b[c] = s[c] - 1;
-                }
+        double m_new[2] = {0, 0};
+        for (int k = 0; k < np; k++) {
+            moment_box(f, plo[k], phi[k], m);
+            m_new[0] += m[0], m_new[1] += m[1];
         }
-        moment_box(f, a, b, m_old);
-    }
-    update_forces(f, a, b);
-    update_residuals_g(f, a, b, g, lo, hi);
-    if (f->periodic) {
-        double m_new[2];
-        moment_box(f, a, b, m_new);
         f->mom[0] += m_new[0] - m_old[0];
         f->mom[1] += m_new[1] - m_old[1];
-        if (seam)
+        if (!lat_st_box_inside(&S, lo, hi))
             lattice_period_gradient_now(f->lat, f->dEdL);
         period_update(f);
     }
-    if (rows_needed(f)) {
-        update_rows(f, a[2], b[2], a[1], b[1]);
-        update_planes(f, a[2], b[2]);
+    for (int k = 0; k < np; k++) {
+        if (rows_needed(f))
+            update_rows(f, plo[k][2], phi[k][2], plo[k][1], phi[k][1]);
+        update_tiles(f, plo[k], phi[k]);
     }
-    update_tiles(f, a, b);
+    if (rows_needed(f))
+        update_planes(f, a[2], b[2]);
     f->st.wall_scan += progress_now() - t0;
 }
 
@@ -633,20 +686,22 @@ double frac_max_residual(const frac_state *f)
     return r;
 }
 
-/* max residual on the shell [lo-1,hi+1] \ [lo,hi] (clipped). */
+/* max residual on the shell [lo-1,hi+1] \ [lo,hi] (clip_box'ed; wrapped on periodic lattices). */
 static double shell_residual(const frac_state *f, const int lo[3], const int hi[3])
 {
     int lo1[3] = {lo[0] - 1, lo[1] - 1, lo[2] - 1}, hi1[3] = {hi[0] + 1, hi[1] + 1, hi[2] + 1};
-    int a[3], b[3];
+    int a[3], b[3], plo[4][3], phi[4][3];
     clip_box(f, lo1, hi1, a, b);
+    const int np = box_pieces(f, a, b, plo, phi);
     double r = 0;
-    for (int Z = a[2]; Z <= b[2]; Z++)
-        for (int Y = a[1]; Y <= b[1]; Y++)
-            for (int X = a[0]; X <= b[0]; X++) {
-                if (X >= lo[0] && X <= hi[0] && Y >= lo[1] && Y <= hi[1] && Z >= lo[2] && Z <= hi[2])
-                    continue;
-                r = max_nan(r, f->res[node_at(f, X, Y, Z)]);
-            }
+    for (int k = 0; k < np; k++)
+        for (int Z = plo[k][2]; Z <= phi[k][2]; Z++)
+            for (int Y = plo[k][1]; Y <= phi[k][1]; Y++)
+                for (int X = plo[k][0]; X <= phi[k][0]; X++) {
+                    if (in_box(f, X, Y, Z, lo, hi))
+                        continue;
+                    r = max_nan(r, f->res[node_at(f, X, Y, Z)]);
+                }
     return r;
 }
 
@@ -735,13 +790,25 @@ void frac_break_now(frac_state *f, size_t sid)
                  Z < Z + LAT_DIR[d][2] ? Z : Z + LAT_DIR[d][2]};
     int hi[3] = {X > X + LAT_DIR[d][0] ? X : X + LAT_DIR[d][0], Y > Y + LAT_DIR[d][1] ? Y : Y + LAT_DIR[d][1],
                  Z > Z + LAT_DIR[d][2] ? Z : Z + LAT_DIR[d][2]};
-    int w[2];
-    lattice_spring_far(f->lat, sid, w);
-    if (w[0] | w[1]) { /* across a periodic seam: the box would not wrap, take every node */
-        lo[0] = lo[1] = lo[2] = 0;
-        hi[0] = f->sx - 1, hi[1] = f->sy - 1, hi[2] = f->sz - 1;
-    }
-    update_box(f, lo, hi);
+    int clo[3], chi[3]; /* periodic: the far end may lie past the seam (N or -1): the box wraps */
+    clip_box(f, lo, hi, clo, chi);
+    update_box(f, clo, chi);
+}
+
+/* Periodic lattices: a window wider than N - 2 nodes in x or y shrinks to N - 2 there,
+ * about its centre, so that it can be solved as a window (lattice_window_fits); free
+ * lattices: unchanged (boxes are clipped). Unwrapped coordinates in and out. */
+static void fit_window(const frac_state *f, int lo[3], int hi[3])
+{
+    if (!f->periodic)
+        return;
+    const int s[2] = {f->sx, f->sy};
+    for (int c = 0; c < 2; c++)
+        if (hi[c] - lo[c] + 1 > s[c] - 2) {
+            const int mid = lo[c] + (hi[c] - lo[c]) / 2;
+            lo[c] = mid - (s[c] - 2) / 2;
+            hi[c] = lo[c] + s[c] - 3;
+        }
 }
 
 /* Window of half-width w around spring sid. */
@@ -755,35 +822,13 @@ static void window(const frac_state *f, size_t sid, int w, int lo[3], int hi[3])
         l[i] = (a[i] < b[i] ? a[i] : b[i]) - w;
         h[i] = (a[i] > b[i] ? a[i] : b[i]) + w;
     }
+    fit_window(f, l, h);
     clip_box(f, l, h, lo, hi);
 }
 
 static double box_volume(const int lo[3], const int hi[3])
 {
     return (double)(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
-}
-
-/* fast, periodic lattices: windows do not wrap. The window [lo,hi] is clipped to the
- * nodes off the seam (x and y in 1..N-2, lat_st_box_inside: no spring with an end in
- * it crosses the seam, so its solve, caches and the periods' residual need no wrap);
- * returns 0 when its core [clo,chi] (what it is for: the broken spring's neighbourhood,
- * the two tiles of a fixing window) does not fit there — a global solve then. Only
- * speed depends on this (a clipped window leaves a shell residual at the seam, which the
- * wrapped estimate sees); free lattices: no change. */
-static int fast_window_inside(const frac_state *f, const int clo[3], const int chi[3], int lo[3], int hi[3])
-{
-    if (!lattice_periodic(f->lat))
-        return 1;
-    const int s[2] = {f->sx, f->sy};
-    for (int c = 0; c < 2; c++) {
-        if (clo[c] < 1 || chi[c] > s[c] - 2)
-            return 0;
-        if (lo[c] < 1)
-            lo[c] = 1;
-        if (hi[c] > s[c] - 2)
-            hi[c] = s[c] - 2;
-    }
-    return 1;
 }
 
 /* verify mode: compare the fast decision (break s_fast, yes) against an exact
@@ -1121,23 +1166,30 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
             c->fix_src = wsrc;
             c->fix_w = f->opt.window0;
         }
-        /* the two tiles' bounding box, grown by the margin */
-        int lo[3], hi[3], slo[3], shi[3];
+        /* the two tiles' bounding box (periodic: the source's image nearest to the
+         * tile, through the seam if that is nearer), grown by the margin */
+        int lo[3], hi[3], slo[3], shi[3], clo[3], chi[3];
         tile_box(f, wt, lo, hi);
         tile_box(f, wsrc, slo, shi);
-        for (int i = 0; i < 3; i++) {
-            lo[i] = (slo[i] < lo[i] ? slo[i] : lo[i]) - c->fix_w;
-            hi[i] = (shi[i] > hi[i] ? shi[i] : hi[i]) + c->fix_w;
+        const int per_s[2] = {f->sx, f->sy};
+        for (int i = 0; i < 2 && f->periodic; i++) {
+            const int d2 = (slo[i] + shi[i]) - (lo[i] + hi[i]); /* twice the centres' distance */
+            const int k = d2 > per_s[i] ? -1 : d2 < -per_s[i] ? 1 : 0;
+            slo[i] += k * per_s[i], shi[i] += k * per_s[i];
         }
-        int clo[3], chi[3];
         for (int i = 0; i < 3; i++) {
-            clo[i] = slo[i] < lo[i] + c->fix_w ? slo[i] : lo[i] + c->fix_w;
-            chi[i] = shi[i] > hi[i] - c->fix_w ? shi[i] : hi[i] - c->fix_w;
+            clo[i] = slo[i] < lo[i] ? slo[i] : lo[i];
+            chi[i] = shi[i] > hi[i] ? shi[i] : hi[i];
+            lo[i] = clo[i] - c->fix_w;
+            hi[i] = chi[i] + c->fix_w;
         }
+        /* periodic: the margin shrinks to fit a period; the two tiles must fit (else
+         * a global solve, counted as too large) */
+        fit_window(f, lo, hi);
+        int inside = 1;
+        for (int i = 0; i < 2; i++)
+            inside &= lo[i] <= clo[i] && chi[i] <= hi[i];
         clip_box(f, lo, hi, dec->lo, dec->hi);
-        /* periodic: the two tiles must lie off the seam (a pair near through the seam
-         * spans the row: a global solve, counted as too large) */
-        const int inside = fast_window_inside(f, clo, chi, dec->lo, dec->hi);
         const int small = inside &&
                           box_volume(dec->lo, dec->hi) <= fmax(f->opt.window_max_frac * (double)f->nn, f->opt.fast_window_min);
         if (c->n_fix < f->opt.fast_fix_max && small) {
@@ -1281,15 +1333,10 @@ static int cascade_global(frac_state *f, double tol, df_error *e)
  * fails only if that fails too). */
 static int relax_box_or_global(frac_state *f, const int lo[3], const int hi[3], double tol, double gtol, df_error *e)
 {
-    const lat_stencil S = lattice_stencil(f->lat);
-    /* a window that reaches a periodic seam (certified and fast alike): solved globally.
-     * Windows do not wrap; a box solve at the seam would be correct (the box kernels
-     * then evaluate the whole lattice, the caches take full rows) but is a CG with
-     * whole-lattice gradients and fixed periods; the global Newton-multigrid also
-     * relaxes the periods (not compared). fast clips its windows off the seam first
-     * (fast_window_inside). So on small periodic lattices most breaks end in a global
-     * solve: speed, not correctness (docs/periodic.md). */
-    if (!lat_st_box_inside(&S, lo, hi))
+    /* periodic: windows wrap across the seam (solved on their own free lattice,
+     * lattice_window.c); one wider than a period less two nodes is a global solve
+     * (fit_window keeps the decisions' windows below that) */
+    if (!lattice_window_fits(f->lat, lo, hi))
         return cascade_global(f, gtol, e);
     int rc = relax_box(f, lo, hi, tol, e);
     if (rc != DF_ENUM)
@@ -1364,16 +1411,6 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
         c.n_fix = 0;
         c.fix_tile = SIZE_MAX;
         window(f, dec.sid, c.w, c.blo, c.bhi);
-        if (fast) { /* periodic: clipped off the seam if the spring is 3 nodes off it, else global */
-            int clo[3], chi[3], blo[3], bhi[3];
-            window(f, dec.sid, 2, clo, chi);
-            memcpy(blo, c.blo, sizeof blo);
-            memcpy(bhi, c.bhi, sizeof bhi);
-            if (fast_window_inside(f, clo, chi, blo, bhi)) {
-                memcpy(c.blo, blo, sizeof blo);
-                memcpy(c.bhi, bhi, sizeof bhi);
-            }
-        }
         c.have_box = 1;
         if ((rc = fast ? relax_box_or_global(f, c.blo, c.bhi, fast_box_tol(f), fast_global_tol(f), e)
                        : relax_box_or_global(f, c.blo, c.bhi, tol, tol, e)))

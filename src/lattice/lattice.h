@@ -170,6 +170,11 @@ void lattice_spring_forces(const lattice *lat, double *F);
 /* The same for the slots whose start node lies in box [lo,hi] (clipped); the
  * other entries of F are not touched. OpenMP for large boxes only. */
 void lattice_spring_forces_box(const lattice *lat, const int lo[3], const int hi[3], double *F);
+/* 1 if a window [lo, hi] can be solved as a box: always on free lattices (boxes are
+ * clipped); on periodic ones the window, in unwrapped x, y coordinates (it may pass the
+ * seam), must be at most N - 2 nodes wide in x and y, so that the fixed ghost nodes
+ * around it are no images of its own nodes (lattice_window.c). */
+int lattice_window_fits(const lattice *lat, const int lo[3], const int hi[3]);
 /* Most loaded spring starting at a node of the box: tension k(|r|-a) if
  * magnitude = 0, else |force|. Ties: lowest sid. Returns sid (SIZE_MAX if none),
  * its (signed or absolute) force in *fmax. */

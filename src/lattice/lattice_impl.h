@@ -29,6 +29,8 @@ struct lattice {
     uint8_t *alive;          /* per slot: 1 = valid and not broken (the masks of whole-plane kernel loops) */
     uint64_t broken_version; /* incremented by every break (for caches) */
     int exact_hessian;       /* 1: keep negative (1-a/l) of compressed springs in lattice_hess_vec */
+    size_t cap_n;            /* window lattices (lattice_window.c): nodes allocated; 0 otherwise */
+    int cap_z;               /* window lattices: layers allocated */
 };
 
 /* Start-node ranges of the slots of direction d that exist (stencil.h). */
@@ -113,6 +115,22 @@ void lat_k0_residual(const struct lattice *L, const double *r, const double *u, 
 void lat_k0_residual_f(const struct lattice *L, const float *r, const float *u, float *y);
 /* The same on vectors stored by component (y[c*n + i]), the multigrid's fine level. */
 void lat_k0_residual_soa(const struct lattice *L, const float *r, const float *u, float *y);
+
+/* Windows of a periodic lattice P as free lattices (lattice_window.c): a window
+ * [lo, hi] in unwrapped node coordinates (x, y may pass the seam; z inside P) and its
+ * free lattice W: the window and one ghost node per side (clipped in z), at unwrapped
+ * positions, with P's rest lengths and broken flags (lattice_window_fits, lattice.h,
+ * says which windows have one). lattice_window_load builds *W (allocated on first use, grown as needed, freed by
+ * lattice_free) and gives the window's box in W coordinates [wlo, whi];
+ * lattice_window_gather copies 3-vectors of the window nodes from P's layout to W's;
+ * lattice_window_store writes the window nodes' positions back to P (wrapped) and,
+ * if gW and gP are given, their 3-vectors gW into gP. */
+int lattice_window_load(struct lattice **W, const struct lattice *P, const int lo[3], const int hi[3], int wlo[3],
+                        int whi[3], df_error *e);
+void lattice_window_gather(const struct lattice *W, const struct lattice *P, const int lo[3], const int hi[3],
+                           const double *vP, double *vW);
+void lattice_window_store(const struct lattice *W, struct lattice *P, const int lo[3], const int hi[3], const double *gW,
+                          double *gP);
 
 /* Clip a box to the lattice; returns 0 if empty. */
 int lat_clip_box(const struct lattice *L, const int lo[3], const int hi[3], int clo[3], int chi[3]);

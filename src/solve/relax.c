@@ -58,6 +58,9 @@ void relax_free(relax_solver *s)
 {
     if (!s)
         return;
+    relax_free(s->win);
+    lattice_free(s->win_L);
+    bigmem_free(s->g0);
     newton_free(s);
     bigmem_free(s->g);
     bigmem_free(s->gt);
@@ -304,9 +307,63 @@ int relax_solve(relax_solver *s, const relax_options *opt, relax_stats *st, df_e
     return solve_region(s, &R, opt, st, e);
 }
 
+/* The window solver of a periodic lattice's solver s: vectors for ndof unknowns
+ * (grown, never shrunk; no multigrid: windows are box solves). */
+static int window_solver(relax_solver *s, size_t ndof, df_error *e)
+{
+    relax_solver *w = s->win;
+    if (w && w->cap >= ndof)
+        return DF_OK;
+    relax_free(w);
+    s->win = NULL;
+    if (!(w = calloc(1, sizeof *w)))
+        return df_error_set(e, DF_EMEM, "relax: out of memory (window solver)");
+    w->cap = ndof + ndof / 2;
+    double **v[] = {&w->g, &w->gt, &w->d, &w->x0, &w->g0};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (!(*v[i] = bigmem_alloc(w->cap * sizeof(double)))) {
+            relax_free(w);
+            return df_error_set(e, DF_EMEM, "relax: out of memory (window solver of %zu unknowns)", ndof);
+        }
+    s->win = w;
+    return DF_OK;
+}
+
+/* A window of a periodic lattice, which may wrap across the seam: solved on its free
+ * lattice (the window and a ghost layer at unwrapped positions, lattice_window.c) with
+ * the free lattice's box solvers, then written back; the periods stay fixed, as in
+ * every window. relax_gradient(s) then holds the window nodes' gradient. */
+static int solve_window(relax_solver *s, const int lo[3], const int hi[3], const relax_options *opt, relax_stats *st,
+                        df_error *e)
+{
+    int wlo[3], whi[3];
+    int rc = lattice_window_load(&s->win_L, s->L, lo, hi, wlo, whi, e);
+    if (rc || (rc = window_solver(s, lattice_n_dof(s->win_L), e)))
+        return rc;
+    relax_solver *w = s->win;
+    w->L = s->win_L;
+    w->n3 = w->ndof = lattice_n_dof(s->win_L);
+    relax_options o = *opt;
+    if (opt->g_start) {
+        lattice_window_gather(w->L, s->L, lo, hi, opt->g_start, w->g0);
+        o.g_start = w->g0;
+    }
+    region R;
+    region_init(&R, w->L, wlo, whi);
+    rc = solve_region(w, &R, &o, st, e);
+    lattice_window_store(w->L, s->L, lo, hi, w->g, s->g);
+    return rc;
+}
+
 int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const relax_options *opt, relax_stats *st,
                     df_error *e)
 {
+    if (s->L->periodic && lattice_window_fits(s->L, lo, hi)) {
+        /* x, y as given (unwrapped), z clipped */
+        int zlo[3] = {lo[0], lo[1], lo[2] > 0 ? lo[2] : 0}, zhi[3] = {hi[0], hi[1], hi[2] < s->L->sz - 1 ? hi[2] : s->L->sz - 1};
+        if (zlo[2] <= zhi[2])
+            return solve_window(s, zlo, zhi, opt, st, e);
+    }
     region R;
     region_init(&R, s->L, lo, hi);
     return solve_region(s, &R, opt, st, e);

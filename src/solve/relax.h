@@ -39,7 +39,9 @@ int relax_solve(relax_solver *s, const relax_options *opt, relax_stats *st, df_e
 
 /* Relax only nodes with lo[i] <= coordinate <= hi[i] (node indices, clipped to
  * the lattice); all other nodes stay fixed. Same stopping rule, evaluated on
- * the free nodes. */
+ * the free nodes. Periodic lattices: x and y are unwrapped coordinates, and a box
+ * that lattice_window_fits may pass the seam (it is solved on its own free lattice,
+ * lattice_window.c); the periods stay fixed. */
 int relax_solve_box(relax_solver *s, const int lo[3], const int hi[3], const relax_options *opt, relax_stats *st,
                     df_error *e);
 

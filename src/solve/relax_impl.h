@@ -24,6 +24,12 @@ struct relax_solver {
     struct mg_hier *mg;              /* multigrid preconditioner, keyed on the broken set */
     long last_inner;                 /* inner CG iterations of the last solve */
     double prof[4];                  /* last FAST solve: seconds in mg_update, V-cycles, H v, line-search gradients */
+    /* periodic lattices: window solves run on the window's free lattice (lattice_window.c,
+     * relax.c's solve_window), with a solver of their own whose vectors hold cap doubles */
+    struct lattice *win_L;
+    struct relax_solver *win;
+    size_t cap;                      /* window solvers: doubles per vector g, gt, d, x0, g0 */
+    double *g0;                      /* window solvers: the start gradient gathered from the caller's */
 };
 
 /* periodic: a[k] = sum_i (X_i / n_x, Y_i / n_y)_k dE/dx_i,k over the nodes (g node by
