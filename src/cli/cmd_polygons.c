@@ -1,5 +1,6 @@
 /* cmd_polygons.c — `dryfrac polygons DIR [--t-h T] [--z LIST] [-o OUT]`: the
- * cross-sections of a run's crack pattern, as connected-component cells
+ * cross-sections of a run's crack pattern (or of every member of an ensemble, then
+ * their column statistics: ens_columns.c), as connected-component cells
  * (polygons.c: polygons.tsv's first columns, polygon_sides.tsv) and as planar
  * networks (network.c: the further columns of polygons.tsv, cells.tsv,
  * junctions.tsv, network_hist.tsv, polygon_map.tsv), and figures/polygons.png.
@@ -16,6 +17,7 @@
 #include "cli.h"
 #include "core/outdir.h"
 #include "io/figures.h"
+#include "sim/ens_columns.h"
 
 #define POLY_MAX_Z 4096
 
@@ -190,6 +192,132 @@ static int write_tables(const char *out, const df_params *p, double t_max, const
     return rc;
 }
 
+/* Options of the command line. */
+typedef struct poly_cli {
+    const char *zlist;
+    double t_max, min_nodes, half_thick, gaps;
+} poly_cli;
+
+/* The analysis of one run directory, written to out (a new directory) or to dir. With
+ * check = 1 only what is wrong with the input is reported (DF_EINPUT), nothing read
+ * beyond params.ini, nothing written: an ensemble checks every member first. */
+static int polygons_one(const char *dir, const char *out, const poly_cli *c, int check, df_error *e)
+{
+    double t_max = c->t_max;
+    char path[4096];
+    df_params p;
+    net_boundary bxy;
+    if (outdir_path(path, sizeof path, dir, "params.ini", e))
+        return e->code;
+    if (!outdir_exists(path))
+        return df_error_set(e, DF_EINPUT, "polygons: '%s' is not a dryfrac run directory (no params.ini)", dir);
+    if (net_read_run(path, &p, &bxy, e))
+        return e->code;
+    if (bxy == NET_PERIODIC && (p.lattice.N_x < 3 || p.lattice.N_y < 3))
+        return df_error_set(e, DF_EINPUT, "polygons: a periodic run needs N_x, N_y >= 3 (N_x = %d, N_y = %d in %s)",
+                            p.lattice.N_x, p.lattice.N_y, path);
+    if (p.lattice.N_z + 1 > POLY_MAX_Z)
+        return df_error_set(e, DF_EINPUT, "polygons: N_z = %d: at most %d planes", p.lattice.N_z, POLY_MAX_Z - 1);
+    static unsigned char want[POLY_MAX_Z];
+    memset(want, !c->zlist, sizeof want);
+    if (c->zlist && parse_z(c->zlist, &p, want, e))
+        return e->code;
+    if (outdir_path(path, sizeof path, dir, "cracks.tsv", e))
+        return e->code;
+    if (!outdir_exists(path))
+        return df_error_set(e, DF_EINPUT, "polygons: '%s' has no cracks.tsv (not a run directory, or a water-only run)", dir);
+    if (out && outdir_exists(out))
+        return df_error_set(e, DF_EINPUT, "polygons: -o '%s' exists already: choose a new directory", out);
+    if (check)
+        return DF_OK;
+    if (t_max < 0)
+        t_max = p.time.t_end_h; /* all breaks of the run */
+    poly_break *br = NULL;
+    size_t n_br = 0;
+    if (polygons_read_cracks(path, t_max, &br, &n_br, e))
+        return e->code;
+    poly_plane *pl = calloc((size_t)p.lattice.N_z + 1, sizeof *pl);
+    int n = 0, rc = pl ? DF_OK : df_error_set(e, DF_EMEM, "polygons: out of memory");
+    net_opts o;
+    net_opts_default(&o);
+    o.bxy = bxy;
+    o.half_thickness = (int)c->half_thick;
+    o.min_nodes = (int)c->min_nodes;
+    o.close_gaps = (int)c->gaps;
+    for (int Z = 0; Z <= p.lattice.N_z && !rc; Z++) {
+        if (!want[Z])
+            continue;
+        poly_plane *q = &pl[n++];
+        q->Z = Z;
+        if ((rc = net_section_build(p.lattice.N_x, p.lattice.N_y, Z, &o, br, n_br, &q->net, e)))
+            break;
+        net_section_stats(q->net, &q->st);
+        if (bxy == NET_FREE)
+            rc = polygons_plane(p.lattice.N_x, p.lattice.N_y, Z, o.half_thickness, br, n_br, o.min_nodes, &q->cc, e);
+        else { /* polygons_plane knows no wrap: the existing columns from the network (no cell touches a side) */
+            q->cc.Z = Z;
+            q->cc.n_cells = q->cc.n_interior = q->st.n_cells;
+            q->cc.mean_area = q->st.area_mean;
+            q->cc.mean_sides = q->st.n_mean;
+            if (q->st.n_counted > 1) {
+                q->cc.sem_area = q->st.area_sd / sqrt(q->st.n_counted - 1.0);
+                q->cc.sem_sides = sqrt(q->st.n_var / (q->st.n_counted - 1.0));
+            }
+            q->cc.broken_in_plane = q->net->cut_in_plane;
+            memcpy(q->cc.sides_hist, q->st.n_hist, sizeof q->cc.sides_hist);
+        }
+    }
+    free(br);
+    int any_interior = 0;
+    for (int i = 0; i < n; i++)
+        any_interior |= pl[i].cc.n_interior > 0;
+    const char *dst = out ? out : dir;
+    if (!rc && out)
+        rc = outdir_prepare(out, 0, e);
+    if (!rc)
+        rc = write_tables(dst, &p, t_max, pl, n, e);
+    if (!rc && any_interior)
+        rc = write_figure(dst, e);
+    for (int i = 0; i < n; i++)
+        net_section_free(pl[i].net);
+    free(pl);
+    if (rc)
+        return rc;
+    if (!any_interior)
+        printf("polygons: no closed interior cell in any cross-section: figure skipped\n");
+    printf("polygons: %s/polygons.tsv, polygon_sides.tsv, cells.tsv, junctions.tsv, network_hist.tsv, polygon_map.tsv%s\n",
+           dst, any_interior ? ", figures/polygons.png" : "");
+    return DF_OK;
+}
+
+/* An ensemble directory: every member checked (finished, a run directory) before the
+ * first is analysed, then ensemble_columns.tsv over the members (ens_columns.c). */
+static int polygons_ensemble(const char *dir, const poly_cli *c, df_error *e)
+{
+    ens_spec *sp = malloc(sizeof *sp);
+    if (!sp)
+        return df_error_set(e, DF_EMEM, "polygons: out of memory");
+    int rc = ens_read_spec(dir, sp, e);
+    const int nm = rc ? 0 : ens_n_members(sp);
+    for (int pass = 0; pass < 2 && !rc; pass++)
+        for (int i = 0; i < nm && !rc; i++) {
+            df_params p;
+            char sub[512], mdir[4096];
+            if ((rc = ens_member(sp, i, &p, sub, sizeof sub, e)) || (rc = outdir_path(mdir, sizeof mdir, dir, sub, e)))
+                break;
+            if (!pass && ens_member_state(mdir) != ENS_DONE)
+                rc = df_error_set(e, DF_EINPUT, "polygons: ensemble member '%s' has not finished (dryfrac resume %s)", mdir, dir);
+            else
+                rc = polygons_one(mdir, NULL, c, !pass, e);
+        }
+    if (!rc)
+        rc = ens_columns_write(dir, sp, e);
+    if (!rc)
+        printf("polygons: %d members; column statistics in %s/ensemble_columns.tsv\n", nm, dir);
+    free(sp);
+    return rc;
+}
+
 int cmd_polygons(int argc, char **argv)
 {
     df_error e;
@@ -204,7 +332,10 @@ int cmd_polygons(int argc, char **argv)
                    "  and the section as a planar network (junctions, edges, dangling cracks; docs/polygons.md);\n"
                    "  T: use breaks with t_h <= T (default: all); LIST: depths in cm, e.g. 0.1,0.5 (default: every plane);\n"
                    "  M: cells under M nodes are debris (default 4); OUT: write there (a new directory) instead of DIR;\n"
-                   "  G: extend crack tips straight ahead by up to G a0 to meet another crack (default 0: off)\n");
+                   "  G: extend crack tips straight ahead by up to G a0 to meet another crack (default 0: off);\n"
+                   "  DIR an ensemble (dryfrac ensemble): every finished member in place, then DIR/ensemble_columns.tsv,\n"
+                   "  per sweep value and plane the members' mean and standard error of cells, area, sides, junctions\n"
+                   "  and the drying front's passage time and speed (dryfrac figures DIR plots it)\n");
             return 0;
         }
         int has_val = i + 1 < argc;
@@ -230,96 +361,13 @@ int cmd_polygons(int argc, char **argv)
         df_error_set(&e, DF_EINPUT, "polygons: missing DIR");
         return cli_report(&e);
     }
-    char path[4096];
-    df_params p;
-    net_boundary bxy;
-    if (outdir_path(path, sizeof path, dir, "params.ini", &e))
-        return cli_report(&e);
-    if (!outdir_exists(path)) {
-        df_error_set(&e, DF_EINPUT, "polygons: '%s' is not a dryfrac run directory (no params.ini)", dir);
-        return cli_report(&e);
-    }
-    if (net_read_run(path, &p, &bxy, &e))
-        return cli_report(&e);
-    if (bxy == NET_PERIODIC && (p.lattice.N_x < 3 || p.lattice.N_y < 3)) {
-        df_error_set(&e, DF_EINPUT, "polygons: a periodic run needs N_x, N_y >= 3 (N_x = %d, N_y = %d in %s)",
-                     p.lattice.N_x, p.lattice.N_y, path);
-        return cli_report(&e);
-    }
-    if (p.lattice.N_z + 1 > POLY_MAX_Z) {
-        df_error_set(&e, DF_EINPUT, "polygons: N_z = %d: at most %d planes", p.lattice.N_z, POLY_MAX_Z - 1);
-        return cli_report(&e);
-    }
-    static unsigned char want[POLY_MAX_Z];
-    memset(want, !zlist, sizeof want);
-    if (zlist && parse_z(zlist, &p, want, &e))
-        return cli_report(&e);
-    if (outdir_path(path, sizeof path, dir, "cracks.tsv", &e))
-        return cli_report(&e);
-    if (!outdir_exists(path)) {
-        df_error_set(&e, DF_EINPUT, "polygons: '%s' has no cracks.tsv (not a run directory, or a water-only run)", dir);
-        return cli_report(&e);
-    }
-    if (out && outdir_exists(out)) {
-        df_error_set(&e, DF_EINPUT, "polygons: -o '%s' exists already: choose a new directory", out);
-        return cli_report(&e);
-    }
-    if (t_max < 0)
-        t_max = p.time.t_end_h; /* all breaks of the run */
-    poly_break *br = NULL;
-    size_t n_br = 0;
-    if (polygons_read_cracks(path, t_max, &br, &n_br, &e))
-        return cli_report(&e);
-    poly_plane *pl = calloc((size_t)p.lattice.N_z + 1, sizeof *pl);
-    int n = 0, rc = pl ? DF_OK : df_error_set(&e, DF_EMEM, "polygons: out of memory");
-    net_opts o;
-    net_opts_default(&o);
-    o.bxy = bxy;
-    o.half_thickness = (int)half_thick;
-    o.min_nodes = (int)min_nodes;
-    o.close_gaps = (int)gaps;
-    for (int Z = 0; Z <= p.lattice.N_z && !rc; Z++) {
-        if (!want[Z])
-            continue;
-        poly_plane *q = &pl[n++];
-        q->Z = Z;
-        if ((rc = net_section_build(p.lattice.N_x, p.lattice.N_y, Z, &o, br, n_br, &q->net, &e)))
-            break;
-        net_section_stats(q->net, &q->st);
-        if (bxy == NET_FREE)
-            rc = polygons_plane(p.lattice.N_x, p.lattice.N_y, Z, o.half_thickness, br, n_br, o.min_nodes, &q->cc, &e);
-        else { /* polygons_plane knows no wrap: the existing columns from the network (no cell touches a side) */
-            q->cc.Z = Z;
-            q->cc.n_cells = q->cc.n_interior = q->st.n_cells;
-            q->cc.mean_area = q->st.area_mean;
-            q->cc.mean_sides = q->st.n_mean;
-            if (q->st.n_counted > 1) {
-                q->cc.sem_area = q->st.area_sd / sqrt(q->st.n_counted - 1.0);
-                q->cc.sem_sides = sqrt(q->st.n_var / (q->st.n_counted - 1.0));
-            }
-            q->cc.broken_in_plane = q->net->cut_in_plane;
-            memcpy(q->cc.sides_hist, q->st.n_hist, sizeof q->cc.sides_hist);
+    poly_cli c = {zlist, t_max, min_nodes, half_thick, gaps};
+    if (ens_is_ensemble_dir(dir)) {
+        if (out) {
+            df_error_set(&e, DF_EINPUT, "polygons: -o is for one run; an ensemble's members are analysed in place");
+            return cli_report(&e);
         }
+        return polygons_ensemble(dir, &c, &e) ? cli_report(&e) : 0;
     }
-    free(br);
-    int any_interior = 0;
-    for (int i = 0; i < n; i++)
-        any_interior |= pl[i].cc.n_interior > 0;
-    const char *dst = out ? out : dir;
-    if (!rc && out)
-        rc = outdir_prepare(out, 0, &e);
-    if (!rc)
-        rc = write_tables(dst, &p, t_max, pl, n, &e);
-    if (!rc && any_interior)
-        rc = write_figure(dst, &e);
-    for (int i = 0; i < n; i++)
-        net_section_free(pl[i].net);
-    free(pl);
-    if (rc)
-        return cli_report(&e);
-    if (!any_interior)
-        printf("polygons: no closed interior cell in any cross-section: figure skipped\n");
-    printf("polygons: %s/polygons.tsv, polygon_sides.tsv, cells.tsv, junctions.tsv, network_hist.tsv, polygon_map.tsv%s\n",
-           dst, any_interior ? ", figures/polygons.png" : "");
-    return 0;
+    return polygons_one(dir, out, &c, 0, &e) ? cli_report(&e) : 0;
 }

@@ -3,7 +3,9 @@
  * cross section sum_{tau<t} l(z,tau) against z at several times, one panel per
  * sweep value), Fig. crack_d (the same at t_end, log-log, with the fitted power
  * law and its exponent +- standard error) and the mean water mass (Fig. water_s),
- * all with standard-error bars over the seeds. gnuplot scripts beside the PNGs. */
+ * all with standard-error bars over the seeds; with ensemble_columns.tsv (dryfrac polygons
+ * ENSDIR) the column figures: cell area, sides and junctions against depth, column size
+ * against the drying front's speed. gnuplot scripts beside the PNGs. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -135,6 +137,127 @@ static void fige_plot_values(FILE *f, const char *key, char vals[][64], int nv, 
                 lab);
     }
     fprintf(f, "\n");
+}
+
+/* Block k of a .dat file per sweep value: x (column cx of rows a, or z) y dy from
+ * metric rows m (rows in the same order as a), finite values only. */
+static void fige_dat_metric(FILE *f, char vals[][64], int nv, const fige_row *a, const fige_row *m, size_t n, int x_is_z)
+{
+    for (int k = 0; k < nv; k++) {
+        fprintf(f, "# %s\n", vals[k]);
+        for (size_t i = 0; i < n; i++) {
+            const double x = x_is_z ? m[i].z : a[i].mean;
+            if (!strcmp(m[i].val, vals[k]) && isfinite(x) && isfinite(m[i].mean))
+                fprintf(f, "%.10g\t%.10g\t%.10g\n", x, m[i].mean, isfinite(m[i].sem) ? m[i].sem : 0.0);
+        }
+        fprintf(f, "\n\n");
+    }
+}
+
+/* The column figures of issue 14 from ensemble_columns.tsv (dryfrac polygons ENSDIR):
+ * columns_area (cell area against depth, log-log), columns_shape (sides, hexagons,
+ * Y and T junctions against depth) and columns_front (column size against the
+ * drying front's speed, and sqrt(A) x speed against depth), one curve per sweep value. */
+static int fige_columns(const char *dir, const char *fdir, const char *key, int *made, df_error *e)
+{
+    static const char *const MET[] = {"area_cm2", "sides", "p6", "frac_Y", "frac_T", "v_front_cm_h", "sqrtA_v_cm2_h"};
+    enum { M_AREA, M_SIDES, M_P6, M_Y, M_T, M_V, M_AV, M_N };
+    static const char *const DAT[M_N] = {"col_area.dat", "col_sides.dat", "col_p6.dat", "col_Y.dat", "col_T.dat", "col_front.dat",
+                                         "col_av.dat"};
+    char path[8192];
+    if (outdir_path(path, sizeof path, dir, "ensemble_columns.tsv", e))
+        return DF_EINPUT;
+    if (!outdir_exists(path))
+        return DF_OK;
+    fige_row *r[M_N] = {NULL};
+    size_t n[M_N] = {0};
+    int rc = DF_OK;
+    for (int k = 0; k < M_N && !rc; k++) {
+        char cm[64], cs[64];
+        snprintf(cm, sizeof cm, "%s_mean", MET[k]);
+        snprintf(cs, sizeof cs, "%s_sem", MET[k]);
+        rc = fige_read(path, "Z", "z_cm", cm, cs, &r[k], &n[k], e);
+    }
+    char vals[FIGE_MAX][64];
+    const int nv = rc ? 0 : fige_values(r[0], n[0], vals, FIGE_MAX);
+    for (int k = 0; k < M_N && !rc; k++) {
+        FILE *f = outdir_open(fdir, DAT[k], "w", e);
+        if (!f) {
+            rc = DF_EIO;
+            break;
+        }
+        /* col_front.dat: sqrt(area) against the front speed; the others against z */
+        if (k == M_V) {
+            fige_row *sq = malloc((n[M_AREA] + 1) * sizeof *sq);
+            if (!sq) {
+                fclose(f);
+                rc = df_error_set(e, DF_EMEM, "figures: out of memory");
+                break;
+            }
+            for (size_t i = 0; i < n[M_AREA]; i++) {
+                sq[i] = r[M_AREA][i];
+                sq[i].mean = r[M_AREA][i].mean > 0 ? sqrt(r[M_AREA][i].mean) : NAN;
+                sq[i].sem = r[M_AREA][i].mean > 0 ? 0.5 * r[M_AREA][i].sem / sq[i].mean : NAN;
+            }
+            fige_dat_metric(f, vals, nv, r[M_V], sq, n[M_AREA], 0);
+            free(sq);
+        } else
+            fige_dat_metric(f, vals, nv, r[k], r[k], n[k], 1);
+        rc = outdir_close(f, DAT[k], e);
+    }
+    FILE *f = NULL;
+    if (!rc && !(f = outdir_open(fdir, "columns_area.gp", "w", e)))
+        rc = DF_EIO;
+    if (!rc) {
+        fprintf(f, FIGE_TERM, 900, 650);
+        fprintf(f, "set output 'columns_area.png'\nset logscale xy\nset key outside right top font ',10'\n"
+                   "set xlabel 'depth z [cm]'\nset ylabel 'mean cell area [cm^2]'\n"
+                   "set title 'Column cross-sections: mean cell area (interior cells; mean ± s.e. over seeds)'\nplot ");
+        fige_plot_values(f, key, vals, nv, "col_area.dat", "yerrorlines pt 7 ps 0.6");
+        fclose(f);
+        if (!(rc = fig_run_gnuplot(fdir, "columns_area", e)))
+            (*made)++;
+    }
+    if (!rc && !(f = outdir_open(fdir, "columns_shape.gp", "w", e)))
+        rc = DF_EIO;
+    if (!rc) {
+        fprintf(f, FIGE_TERM, 1400, 1000);
+        fprintf(f, "set output 'columns_shape.png'\nset multiplot layout 2,2 title 'Column cross-sections against depth "
+                   "(planar network, interior cells; mean ± s.e. over seeds)'\nset xlabel 'depth z [cm]'\n"
+                   "set key top right font ',9'\n");
+        static const char *const YL[4] = {"mean number of sides <n>", "fraction of hexagons P(n = 6)",
+                                          "fraction of Y-like junctions (3 angles 120° ± 20°)",
+                                          "fraction of T-like junctions (an angle 180° ± 20°)"};
+        const int mk[4] = {M_SIDES, M_P6, M_Y, M_T};
+        for (int q = 0; q < 4; q++) {
+            fprintf(f, "set ylabel '%s'\n%splot ", YL[q], q == 0 ? "set yrange [0:8]\n" : "set yrange [0:1]\n");
+            fige_plot_values(f, key, vals, nv, DAT[mk[q]], "yerrorlines pt 7 ps 0.5");
+        }
+        fprintf(f, "unset multiplot\n");
+        fclose(f);
+        if (!(rc = fig_run_gnuplot(fdir, "columns_shape", e)))
+            (*made)++;
+    }
+    if (!rc && !(f = outdir_open(fdir, "columns_front.gp", "w", e)))
+        rc = DF_EIO;
+    if (!rc) {
+        fprintf(f, FIGE_TERM, 1400, 600);
+        fprintf(f, "set output 'columns_front.png'\nset multiplot layout 1,2 title 'Column size and the drying front "
+                   "(front.tsv: the depth where vapour and liquid fluxes are equal)'\nset key top right font ',9'\n"
+                   "set logscale xy\nset xlabel 'front speed v at depth z [cm/h]'\nset ylabel 'sqrt(mean cell area) [cm]'\n"
+                   "set title 'column size against front speed (constant product: a line of slope -1)'\nplot ");
+        fige_plot_values(f, key, vals, nv, "col_front.dat", "yerrorbars pt 7 ps 0.6");
+        fprintf(f, "unset logscale xy\nset logscale x\nset xlabel 'depth z [cm]'\nset ylabel 'sqrt(A) v [cm^2/h]'\n"
+                   "set title 'sqrt(A) x front speed against depth'\nplot ");
+        fige_plot_values(f, key, vals, nv, "col_av.dat", "yerrorlines pt 7 ps 0.6");
+        fprintf(f, "unset multiplot\n");
+        fclose(f);
+        if (!(rc = fig_run_gnuplot(fdir, "columns_front", e)))
+            (*made)++;
+    }
+    for (int k = 0; k < M_N; k++)
+        free(r[k]);
+    return rc;
 }
 
 int fig_ensemble(const char *dir, int *made, df_error *e)
@@ -331,6 +454,7 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
             goto out;
         (*made)++;
     }
+    rc = fige_columns(dir, fdir, key, made, e);
 out:
     free(d);
     free(m);

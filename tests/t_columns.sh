@@ -1,0 +1,63 @@
+#!/bin/sh
+# t_columns.sh — column statistics of an ensemble (issue 14; src/sim/ens_columns.c):
+# `dryfrac polygons ENSDIR` on a small periodic ensemble (12x12x8, 2 seeds x 2 d_g)
+# analyses every member and writes ensemble_columns.tsv; its means are checked against
+# an independent awk over the members' polygons.tsv (cell area, sides at a plane) and
+# front.tsv (the front's passage time and speed at z = 0.1 cm, linear between rows);
+# `dryfrac figures ENSDIR` draws the three column figures; an unfinished member, or -o
+# with an ensemble, is refused with exit 2, one line and nothing written.
+D=${DRYFRAC:-build/dryfrac}
+D=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
+W=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_tcol.XXXXXX") || exit 1
+trap 'rm -rf "$W"' EXIT
+cd "$W" || exit 1
+fail=0
+ok() { echo "ok: $*"; }
+die() { echo "FAIL: $*"; fail=$((fail+1)); }
+
+"$D" ensemble -s lattice.N_x=12 -s lattice.N_y=12 -s lattice.N_z=8 -s lattice.L_x=0.6 -s lattice.L_y=0.6 \
+    -s lattice.L_z=0.4 -s lattice.boundary_xy=periodic -s run.progress=off -s run.vtk_times= \
+    --seeds 1-2 --sweep water.d_g=0.100,0.030 --jobs 2 -o ens > log 2>&1 || { die "ensemble"; cat log; exit 1; }
+cp -r ens bad
+"$D" polygons ens > log 2>&1 && [ -s ens/ensemble_columns.tsv ] && ok "polygons ENSDIR" || { die "polygons ENSDIR"; cat log; }
+rows=$(awk '!/^#/ && !/^sweep_value/' ens/ensemble_columns.tsv | wc -l)
+[ "$rows" -eq 18 ] && ok "18 rows (2 d_g x 9 planes)" || die "ensemble_columns.tsv has $rows rows"
+
+# column C of ensemble_columns.tsv for sweep value V, plane Z
+col() { awk -F'\t' -v v="$1" -v z="$2" -v c="$3" '/^#/ { next } $1 == "sweep_value" { for (i = 1; i <= NF; i++) k[$i] = i; next }
+        $1 == v && $2 == z { print $k[c] }' ens/ensemble_columns.tsv; }
+# the members' mean of polygons.tsv column C at plane Z (members with interior cells there)
+pmean() { cat "ens/water.d_g=$1/seed=1/polygons.tsv" "ens/water.d_g=$1/seed=2/polygons.tsv" |
+          awk -F'\t' -v z="$2" -v c="$3" '$1 == "t_h" { for (i = 1; i <= NF; i++) k[$i] = i; next }
+          $k["Z"] == z && $k["net_counted"] > 0 { s += $k[c]; n++ } END { if (n) printf "%.10g\n", s / n; else print "nan" }'; }
+close() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; m = b < 0 ? -b : b; exit !(d <= 1e-8 * (m > 1 ? m : 1)) }'; }
+for dg in 0.100 0.030; do
+    for Z in 1 3; do
+        a=$(col "$dg" "$Z" area_cm2_mean); b=$(pmean "$dg" "$Z" net_area_mean_cm2)
+        close "$a" "$b" && ok "d_g $dg Z $Z: area $a = the members' mean" || die "d_g $dg Z $Z: area $a, members $b"
+        a=$(col "$dg" "$Z" sides_mean); b=$(pmean "$dg" "$Z" net_sides_mean)
+        close "$a" "$b" && ok "d_g $dg Z $Z: sides $a" || die "d_g $dg Z $Z: sides $a, members $b"
+    done
+    # the front at z = 0.1 cm (Z = 2): first passage, linear between rows, and the slope there
+    fr=$(cat "ens/water.d_g=$dg/seed=1/front.tsv" "ens/water.d_g=$dg/seed=2/front.tsv" | awk -F'\t' -v z=0.1 '
+        $1 == "t_h" { have = 0; pt = ""; next }
+        !have && pt != "" && $2 >= z && pz < z { t += pt + ($1 - pt) * (z - pz) / ($2 - pz); v += ($2 - pz) / ($1 - pt); n++; have = 1 }
+        { pt = $1; pz = $2 } END { printf "%.10g %.10g\n", t / n, v / n }')
+    a=$(col "$dg" 2 t_front_h_mean); close "$a" "${fr% *}" && ok "d_g $dg: front passes z = 0.1 cm at $a h" || die "d_g $dg: t_front $a, awk ${fr% *}"
+    a=$(col "$dg" 2 v_front_cm_h_mean); close "$a" "${fr#* }" && ok "d_g $dg: front speed $a cm/h" || die "d_g $dg: v_front $a, awk ${fr#* }"
+done
+[ "$(col 0.100 0 t_front_h_mean)" = nan ] && ok "no front passage at z = 0" || die "z = 0 has a front passage"
+
+"$D" figures ens > log 2>&1 && [ -s ens/figures/columns_area.png ] && [ -s ens/figures/columns_shape.png ] &&
+    [ -s ens/figures/columns_front.png ] && ok "figures: columns_area, columns_shape, columns_front" || { die "figures"; cat log; }
+
+# bad input: an unfinished member (no checkpoint); -o with an ensemble
+rm -f "bad/water.d_g=0.030/seed=2/checkpoint.h5"
+"$D" polygons bad > log 2>&1; rc=$?
+[ $rc -eq 2 ] && [ "$(wc -l < log)" -eq 1 ] && [ ! -e bad/ensemble_columns.tsv ] && [ ! -e "bad/water.d_g=0.100/seed=1/polygons.tsv" ] &&
+    ok "unfinished member: exit 2, one line, nothing written" || { die "unfinished member: exit $rc"; cat log; }
+"$D" polygons ens -o out > log 2>&1; rc=$?
+[ $rc -eq 2 ] && [ ! -e out ] && ok "-o with an ensemble: exit 2" || die "-o with an ensemble: exit $rc"
+
+[ $fail -eq 0 ] || exit 1
+echo "t_columns: ok"
