@@ -101,30 +101,41 @@ int lattice_window_load(lattice **Wp, const lattice *P, const int lo[3], const i
     for (int Z = 0; Z < sz; Z++)
         W->theta[Z] = P->theta[z0 + Z];
     const double Lx = P->x[3 * P->n], Ly = P->x[3 * P->n + 1];
-    size_t n_springs = 0, n_broken = 0;
+    /* row by row: the runs of W's row that are contiguous in P (split where x wraps) are
+     * copied whole, then the slots whose far end leaves W are cleared */
     for (int Z = 0; Z < sz; Z++)
         for (int j = 0; j < sy; j++) {
-            int wy, Y = wrap_axis(lo[1] - 1 + j, P->sy, &wy);
-            for (int i = 0; i < sx; i++) {
-                int wx, X = wrap_axis(lo[0] - 1 + i, P->sx, &wx);
-                const size_t a = lat_st_node(&W->st, i, j, Z), p = lat_st_node(&P->st, X, Y, z0 + Z);
-                W->x[3 * a] = P->x[3 * p] + wx * Lx;
-                W->x[3 * a + 1] = P->x[3 * p + 1] + wy * Ly;
-                W->x[3 * a + 2] = P->x[3 * p + 2];
-                for (int d = 0; d < LAT_NDIR; d++) {
-                    const int *o = LAT_DIR[d];
-                    const int in = i + o[0] >= 0 && i + o[0] < sx && j + o[1] >= 0 && j + o[1] < sy && Z + o[2] >= 0 &&
-                                   Z + o[2] < sz;
-                    const size_t sw = (size_t)d * n + a, sp = (size_t)d * P->n + p;
-                    W->broken[sw] = in ? P->broken[sp] : 0;
-                    W->alive[sw] = (uint8_t)(in && P->alive[sp]);
-                    n_springs += (size_t)in;
-                    n_broken += (size_t)(in && P->broken[sp]);
+            int wy, wx;
+            const int Y = wrap_axis(lo[1] - 1 + j, P->sy, &wy);
+            const size_t a0 = lat_st_node(&W->st, 0, j, Z);
+            for (int i = 0, X = wrap_axis(lo[0] - 1, P->sx, &wx); i < sx; X = 0, wx++) {
+                const int len = sx - i < P->sx - X ? sx - i : P->sx - X;
+                const size_t p0 = lat_st_node(&P->st, X, Y, z0 + Z);
+                const double *xp = P->x + 3 * p0;
+                double *xw = W->x + 3 * (a0 + (size_t)i);
+                for (int k = 0; k < len; k++) {
+                    xw[3 * k] = xp[3 * k] + wx * Lx;
+                    xw[3 * k + 1] = xp[3 * k + 1] + wy * Ly;
+                    xw[3 * k + 2] = xp[3 * k + 2];
                 }
+                for (int d = 0; d < LAT_NDIR; d++) {
+                    memcpy(W->broken + (size_t)d * n + a0 + i, P->broken + (size_t)d * P->n + p0, (size_t)len);
+                    memcpy(W->alive + (size_t)d * n + a0 + i, P->alive + (size_t)d * P->n + p0, (size_t)len);
+                }
+                i += len;
+            }
+            for (int d = 0; d < LAT_NDIR; d++) {
+                const int *o = LAT_DIR[d]; /* o[0] is 0 or +1 */
+                uint8_t *br = W->broken + (size_t)d * n + a0, *al = W->alive + (size_t)d * n + a0;
+                if (j + o[1] < 0 || j + o[1] >= sy || Z + o[2] < 0 || Z + o[2] >= sz) {
+                    memset(br, 0, (size_t)sx);
+                    memset(al, 0, (size_t)sx);
+                } else if (o[0])
+                    br[sx - 1] = al[sx - 1] = 0;
             }
         }
-    W->n_springs = n_springs;
-    W->n_broken = n_broken;
+    /* the counts are the free lattice's statistics; window solves do not read them */
+    W->n_springs = W->n_broken = 0;
     wlo[0] = 1, wlo[1] = 1, wlo[2] = lo[2] - z0;
     whi[0] = sx - 2, whi[1] = sy - 2, whi[2] = hi[2] - z0;
     return DF_OK;
