@@ -141,42 +141,45 @@ int lattice_window_load(lattice **Wp, const lattice *P, const int lo[3], const i
     return DF_OK;
 }
 
-/* The W node of window node (X, Y, Z) (unwrapped window coordinates) and its P node. */
-static inline void window_nodes(const lattice *W, const lattice *P, const int lo[3], int i, int j, int Z, size_t *a,
-                                size_t *p, int w[2])
+/* Window node k (X fastest over the window [lo, hi], unwrapped): its W node, its P node
+ * and the periods crossed to reach it. */
+static inline void window_node(const lattice *W, const lattice *P, const int lo[3], const int hi[3], size_t k, size_t *a,
+                               size_t *p, int w[2])
 {
-    const int z0 = lo[2] > 0 ? lo[2] - 1 : 0;
-    int X = wrap_axis(lo[0] + i, P->sx, &w[0]), Y = wrap_axis(lo[1] + j, P->sy, &w[1]);
+    const int nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, z0 = lo[2] > 0 ? lo[2] - 1 : 0;
+    const int i = (int)(k % (size_t)nx), j = (int)(k / (size_t)nx % (size_t)ny), Z = lo[2] + (int)(k / ((size_t)nx * ny));
+    const int X = wrap_axis(lo[0] + i, P->sx, &w[0]), Y = wrap_axis(lo[1] + j, P->sy, &w[1]);
     *a = lat_st_node(&W->st, i + 1, j + 1, Z - z0);
     *p = lat_st_node(&P->st, X, Y, Z);
+}
+
+static inline size_t window_count(const int lo[3], const int hi[3])
+{
+    return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
 }
 
 void lattice_window_gather(const lattice *W, const lattice *P, const int lo[3], const int hi[3], const double *vP,
                            double *vW)
 {
-    for (int Z = lo[2]; Z <= hi[2]; Z++)
-        for (int j = 0; j <= hi[1] - lo[1]; j++)
-            for (int i = 0; i <= hi[0] - lo[0]; i++) {
-                size_t a, p;
-                int w[2];
-                window_nodes(W, P, lo, i, j, Z, &a, &p, w);
-                memcpy(vW + 3 * a, vP + 3 * p, 3 * sizeof(double));
-            }
+    for (size_t k = 0, n = window_count(lo, hi); k < n; k++) {
+        size_t a, p;
+        int w[2];
+        window_node(W, P, lo, hi, k, &a, &p, w);
+        memcpy(vW + 3 * a, vP + 3 * p, 3 * sizeof(double));
+    }
 }
 
 void lattice_window_store(const lattice *W, lattice *P, const int lo[3], const int hi[3], const double *gW, double *gP)
 {
     const double Lx = P->x[3 * P->n], Ly = P->x[3 * P->n + 1];
-    for (int Z = lo[2]; Z <= hi[2]; Z++)
-        for (int j = 0; j <= hi[1] - lo[1]; j++)
-            for (int i = 0; i <= hi[0] - lo[0]; i++) {
-                size_t a, p;
-                int w[2];
-                window_nodes(W, P, lo, i, j, Z, &a, &p, w);
-                P->x[3 * p] = W->x[3 * a] - w[0] * Lx;
-                P->x[3 * p + 1] = W->x[3 * a + 1] - w[1] * Ly;
-                P->x[3 * p + 2] = W->x[3 * a + 2];
-                if (gW && gP)
-                    memcpy(gP + 3 * p, gW + 3 * a, 3 * sizeof(double));
-            }
+    for (size_t k = 0, n = window_count(lo, hi); k < n; k++) {
+        size_t a, p;
+        int w[2];
+        window_node(W, P, lo, hi, k, &a, &p, w);
+        P->x[3 * p] = W->x[3 * a] - w[0] * Lx;
+        P->x[3 * p + 1] = W->x[3 * a + 1] - w[1] * Ly;
+        P->x[3 * p + 2] = W->x[3 * a + 2];
+        if (gW && gP)
+            memcpy(gP + 3 * p, gW + 3 * a, 3 * sizeof(double));
+    }
 }
