@@ -62,7 +62,7 @@ static int read_front(const char *path, front *fr, df_error *e)
  * speed then: the slope between those two rows (front.tsv holds a row per
  * run.stats_every_h, 1 h by default; a wider difference would reach the bottom of a
  * thin sample); NaN if it never does. */
-void ens_front_passage(const double *t, const double *zf, size_t n, double z, double *t_pass, double *v)
+void ens_columns_front_passage(const double *t, const double *zf, size_t n, double z, double *t_pass, double *v)
 {
     *t_pass = *v = NAN;
     if (!(z > 0) || n < 2)
@@ -120,7 +120,7 @@ static int read_member(const char *mdir, int **Zs, double **zs, double **vals, s
         v[0] = x[2];
         for (int k = 3; k < N_POLY; k++) /* the cells' statistics: undefined without cells */
             v[k - 2] = has_cells ? x[k] : NAN;
-        ens_front_passage(fr.t, fr.z, fr.n, x[1], &v[N_POLY - 2], &v[N_POLY - 1]);
+        ens_columns_front_passage(fr.t, fr.z, fr.n, x[1], &v[N_POLY - 2], &v[N_POLY - 1]);
         v[N_POLY] = has_cells && v[1] > 0 ? sqrt(v[1]) * v[N_POLY - 1] : NAN;
         (*Zs)[*nrow] = (int)Z;
         (*zs)[*nrow] = x[1];

@@ -16,6 +16,6 @@ int ens_columns_write(const char *dir, const ens_spec *sp, df_error *e);
 /* The first time t_pass at which the front z_front(t) (rows t, zf) reaches depth z > 0,
  * linear between rows, and its speed v there (the slope between those two rows); both
  * NaN if it never does, or z <= 0. */
-void ens_front_passage(const double *t, const double *zf, size_t n, double z, double *t_pass, double *v);
+void ens_columns_front_passage(const double *t, const double *zf, size_t n, double z, double *t_pass, double *v);
 
 #endif
