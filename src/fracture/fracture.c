@@ -528,8 +528,8 @@ static void clip_box(const frac_state *f, const int lo[3], const int hi[3], int 
                 clo[i] = 0;
                 chi[i] = s[i] - 1;
             } else {
-                const int k = lo[i] >= 0 ? lo[i] / s[i] : -((-lo[i] + s[i] - 1) / s[i]);
-                clo[i] = lo[i] - k * s[i];
+                int k;
+                clo[i] = lat_st_wrap(lo[i], s[i], &k);
                 chi[i] = hi[i] - k * s[i];
             }
             continue;

@@ -27,14 +27,6 @@ int lattice_window_fits(const lattice *P, const int lo[3], const int hi[3])
     return hi[0] - lo[0] + 1 <= P->sx - 2 && hi[1] - lo[1] + 1 <= P->sy - 2 && hi[0] >= lo[0] && hi[1] >= lo[1];
 }
 
-/* floor division and the wrapped coordinate of v on an axis of n nodes */
-static inline int wrap_axis(int v, int n, int *w)
-{
-    int k = v >= 0 ? v / n : -((-v + n - 1) / n);
-    *w = k;
-    return v - k * n;
-}
-
 /* Grow W's arrays to n nodes and sz layers (kept across windows; a window of the
  * same size or smaller reuses them). */
 static int window_alloc(lattice *W, size_t n, int sz, df_error *e)
@@ -106,9 +98,9 @@ int lattice_window_load(lattice **Wp, const lattice *P, const int lo[3], const i
     for (int Z = 0; Z < sz; Z++)
         for (int j = 0; j < sy; j++) {
             int wy, wx;
-            const int Y = wrap_axis(lo[1] - 1 + j, P->sy, &wy);
+            const int Y = lat_st_wrap(lo[1] - 1 + j, P->sy, &wy);
             const size_t a0 = lat_st_node(&W->st, 0, j, Z);
-            for (int i = 0, X = wrap_axis(lo[0] - 1, P->sx, &wx); i < sx; X = 0, wx++) {
+            for (int i = 0, X = lat_st_wrap(lo[0] - 1, P->sx, &wx); i < sx; X = 0, wx++) {
                 const int len = sx - i < P->sx - X ? sx - i : P->sx - X;
                 const size_t p0 = lat_st_node(&P->st, X, Y, z0 + Z);
                 const double *xp = P->x + 3 * p0;
@@ -148,7 +140,7 @@ static inline void window_node(const lattice *W, const lattice *P, const int lo[
 {
     const int nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, z0 = lo[2] > 0 ? lo[2] - 1 : 0;
     const int i = (int)(k % (size_t)nx), j = (int)(k / (size_t)nx % (size_t)ny), Z = lo[2] + (int)(k / ((size_t)nx * ny));
-    const int X = wrap_axis(lo[0] + i, P->sx, &w[0]), Y = wrap_axis(lo[1] + j, P->sy, &w[1]);
+    const int X = lat_st_wrap(lo[0] + i, P->sx, &w[0]), Y = lat_st_wrap(lo[1] + j, P->sy, &w[1]);
     *a = lat_st_node(&W->st, i + 1, j + 1, Z - z0);
     *p = lat_st_node(&P->st, X, Y, Z);
 }

@@ -80,6 +80,16 @@ static inline int lat_st_col_inside(const lat_stencil *S, int d, int sg, int X)
     return Xn >= 0 && Xn < S->s[0];
 }
 
+/* Coordinate v of a periodic axis of n nodes, wrapped into 0..n-1; *w gets the periods
+ * crossed (floor(v / n), negative below 0). Windows and boxes carry unwrapped x, y
+ * coordinates (lattice_window.c, fracture.c's clip_box). */
+static inline int lat_st_wrap(int v, int n, int *w)
+{
+    const int k = v >= 0 ? v / n : -((-v + n - 1) / n);
+    *w = k;
+    return v - k * n;
+}
+
 /* 1 if no spring with an end in box [lo, hi] crosses a periodic seam (always on free
  * lattices): the box keeps one node off the seam's two sides in x and y, so the box
  * kernels, windows and caches need no wrap for it. */
