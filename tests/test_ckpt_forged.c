@@ -171,6 +171,21 @@ int main(void)
         lb->v[1] = k0;
         refused("layer_broken", "arrays/layer_broken[1] = 1e+300 is not a count of springs");
     }
+    /* a checkpoint inside a cascade: its step must follow state/step, and it needs the
+     * cascade state (step 9 of 10, at t = 9 x dt = 0.9 h) */
+    v = good;
+    CHECK(ckpt_add_counter(&v, "cascade_step", good.step + 2, &e) == DF_OK, "%s", e.msg);
+    put(&v);
+    refused("cascade_step", "cascade_step = 12 is not the step after state/step = 10");
+    v = good;
+    v.step = 9;
+    v.t_h = 9 * 0.1;
+    v.finished = 0;
+    CHECK(ckpt_add_counter(&v, "cascade_step", 10, &e) == DF_OK && ckpt_add_counter(&v, "cascade_breaks", 3, &e) == DF_OK &&
+              ckpt_add_counter(&v, "cascade_global", 0, &e) == DF_OK && ckpt_add_counter(&v, "cascade_inner", 0, &e) == DF_OK,
+          "%s", e.msg);
+    put(&v);
+    refused("cascade without its state", "a checkpoint inside a cascade needs arrays/cascade_gradient");
     put(&good);
     CHECK(ckpt_load_check(dir, &d, &p, -1, &e) == DF_OK, "restored checkpoint: %s", e.msg);
     ckpt_data_free(&d);

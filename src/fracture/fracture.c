@@ -17,6 +17,17 @@
 #include "lattice/stencil.h"
 #include "core/progress.h"
 
+/* What the cascade loop remembers between decisions (part of a checkpoint taken
+ * inside a cascade: frac_cascade_save). */
+typedef struct cascade_ctx {
+    int have_box, w;    /* certified: the current window around the last break, half-width w */
+    int blo[3], bhi[3];
+    size_t last;        /* last broken spring */
+    size_t fix_tile;    /* fast: the competitor tile the last fixing window was for */
+    size_t fix_src;     /* fast: and the tile of its largest residual term */
+    int fix_w, n_fix;   /* fast: its margin, and fixing windows since the last break or global solve */
+} cascade_ctx;
+
 struct frac_state {
     lattice *lat;
     relax_solver *solver;
@@ -53,6 +64,12 @@ struct frac_state {
     double mom[2], dEdL[2], G0[2], G0_keep[2];
     double R_per;
     frac_stats st;
+    /* the cascade in progress: its loop state, whether frac_cascade_restore set it
+     * (the next frac_cascade continues it), and the hook called after each break */
+    cascade_ctx cc;
+    int cc_resume;
+    frac_pause_fn pause;
+    void *pause_ctx;
 };
 
 #define FRAC_TILE 4
@@ -712,6 +729,98 @@ const double *frac_gradient(const frac_state *f, size_t node) { return f->grad +
 const frac_stats *frac_get_stats(const frac_state *f) { return &f->st; }
 void frac_reset_stats(frac_state *f) { memset(&f->st, 0, sizeof f->st); }
 
+/* --- a cascade across a checkpoint ----------------------------------------- */
+
+void frac_set_pause(frac_state *f, frac_pause_fn fn, void *ctx)
+{
+    f->pause = fn;
+    f->pause_ctx = ctx;
+}
+
+const double *frac_cascade_gradient(const frac_state *f) { return f->grad; }
+
+static int64_t id_or_none(size_t v) { return v == SIZE_MAX ? -1 : (int64_t)v; }
+
+void frac_cascade_save(const frac_state *f, double scal[FRAC_CASCADE_NSCAL], int64_t ints[FRAC_CASCADE_NINT])
+{
+    const double v[FRAC_CASCADE_NSCAL] = {f->R_bg, f->mom[0], f->mom[1], f->dEdL[0], f->dEdL[1],
+                                          f->G0[0], f->G0[1], f->G0_keep[0], f->G0_keep[1]};
+    memcpy(scal, v, sizeof v);
+    const cascade_ctx *c = &f->cc;
+    const int64_t w[FRAC_CASCADE_NINT] = {c->have_box, c->w, c->blo[0], c->blo[1], c->blo[2],
+                                          c->bhi[0], c->bhi[1], c->bhi[2], id_or_none(c->last),
+                                          id_or_none(c->fix_tile), id_or_none(c->fix_src), c->fix_w, c->n_fix};
+    memcpy(ints, w, sizeof w);
+}
+
+/* an id in [0, n) or -1 (none) */
+static int id_in(int64_t v, size_t n, size_t *out)
+{
+    if (v == -1) {
+        *out = SIZE_MAX;
+        return 1;
+    }
+    if (v < 0 || (uint64_t)v >= (uint64_t)n)
+        return 0;
+    *out = (size_t)v;
+    return 1;
+}
+
+int frac_cascade_restore(frac_state *f, const double *grad, const double *scal, const int64_t *ints, df_error *e)
+{
+    const size_t n3 = 3 * f->nn;
+    for (size_t i = 0; i < n3; i++)
+        if (!isfinite(grad[i]))
+            return df_error_set(e, DF_EINPUT, "cascade state: node gradient %zu is not finite", i);
+    for (int i = 0; i < FRAC_CASCADE_NSCAL; i++)
+        if (!isfinite(scal[i]))
+            return df_error_set(e, DF_EINPUT, "cascade state: scalar %d is not finite", i);
+    if (!(scal[0] >= 0))
+        return df_error_set(e, DF_EINPUT, "cascade state: R_bg = %g is negative", scal[0]);
+    cascade_ctx c;
+    memset(&c, 0, sizeof c);
+    /* window coordinates: unwrapped on periodic lattices, within a few sizes of the lattice */
+    const int64_t lim = 4 * (int64_t)(f->sx + f->sy + f->sz);
+    int ok = (ints[0] == 0 || ints[0] == 1) && ints[1] >= 0 && ints[1] <= lim && ints[11] >= 0 && ints[11] <= lim &&
+             ints[12] >= 0 && ints[12] <= INT32_MAX;
+    for (int i = 2; i < 8; i++)
+        ok &= ints[i] >= -lim && ints[i] <= lim;
+    ok = ok && id_in(ints[8], f->nslots, &c.last) && id_in(ints[9], f->ntiles, &c.fix_tile) &&
+         id_in(ints[10], f->ntiles, &c.fix_src);
+    if (!ok)
+        return df_error_set(e, DF_EINPUT, "cascade state: the loop's window, spring or tile values are out of range");
+    c.have_box = (int)ints[0];
+    c.w = (int)ints[1];
+    for (int i = 0; i < 3; i++)
+        c.blo[i] = (int)ints[2 + i], c.bhi[i] = (int)ints[5 + i];
+    c.fix_w = (int)ints[11];
+    c.n_fix = (int)ints[12];
+    /* the caches: forces from the positions (the kernel of every update), residuals
+     * from the gradients as every update computes them, the maxima rescanned */
+    int lo[3] = {0, 0, 0}, hi[3] = {f->sx - 1, f->sy - 1, f->sz - 1};
+    update_forces(f, lo, hi);
+    memcpy(f->grad, grad, n3 * sizeof *grad);
+    for (size_t a = 0; a < f->nn; a++) {
+        const double *q = f->grad + 3 * a;
+        f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    }
+    f->R_bg = scal[0];
+    f->mom[0] = scal[1], f->mom[1] = scal[2];
+    f->dEdL[0] = scal[3], f->dEdL[1] = scal[4];
+    f->G0[0] = scal[5], f->G0[1] = scal[6];
+    f->G0_keep[0] = scal[7], f->G0_keep[1] = scal[8];
+    if (f->periodic)
+        period_update(f);
+    if (rows_needed(f)) {
+        update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
+        update_planes(f, 0, f->sz - 1);
+    }
+    update_tiles(f, lo, hi);
+    f->cc = c;
+    f->cc_resume = 1;
+    return DF_OK;
+}
+
 /* --- solves --------------------------------------------------------------- */
 
 static void fill_relax_opt(const frac_state *f, double tol, relax_options *ro)
@@ -920,15 +1029,6 @@ typedef struct frac_decision {
     int grow;           /* DEC_BOX: certified window growth (counted in window_grows) */
 } frac_decision;
 
-/* What the loop remembers between decisions. */
-typedef struct cascade_ctx {
-    int have_box, w;    /* certified: the current window around the last break, half-width w */
-    int blo[3], bhi[3];
-    size_t last;        /* last broken spring */
-    size_t fix_tile;    /* fast: the competitor tile the last fixing window was for */
-    size_t fix_src;     /* fast: and the tile of its largest residual term */
-    int fix_w, n_fix;   /* fast: its margin, and fixing windows since the last break or global solve */
-} cascade_ctx;
 
 static int box_differs(const int a[3], const int b[3], const int c[3], const int d[3])
 {
@@ -1354,6 +1454,7 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
     double E_before = 0;
     *n_breaks = 0;
     if (f->opt.relax == RELAX_EXACT || f->opt.stop == STOP_ENERGY) {
+        f->cc_resume = 0; /* the global path keeps no loop state */
         /* reference path (and the paper's energy rule): global solve after every break */
         for (;;) {
             double m1;
@@ -1368,19 +1469,25 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
             if ((rc = cascade_global(f, tol, e)))
                 return rc;
             energy_after(f, E_before);
+            if (f->pause && (rc = f->pause(f->pause_ctx, e)))
+                return rc;
         }
         *n_breaks = n;
         return DF_OK;
     }
     const int fast = f->opt.relax == RELAX_FAST;
-    cascade_ctx c = {0};
-    c.w = f->opt.window0;
-    c.last = SIZE_MAX;
-    c.fix_tile = SIZE_MAX;
+    if (!f->cc_resume) {
+        memset(&f->cc, 0, sizeof f->cc);
+        f->cc.w = f->opt.window0;
+        f->cc.last = SIZE_MAX;
+        f->cc.fix_tile = SIZE_MAX;
+    }
+    f->cc_resume = 0;
+    cascade_ctx *c = &f->cc;
     for (;;) {
         frac_decision dec;
         memset(&dec, 0, sizeof dec);
-        if ((rc = fast ? decide_fast(f, &c, &dec, e) : decide_certified(f, &c, &dec, e)))
+        if ((rc = fast ? decide_fast(f, c, &dec, e) : decide_certified(f, c, &dec, e)))
             return rc;
         if (dec.act == DEC_STOP)
             break;
@@ -1394,8 +1501,8 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
             continue;
         }
         if (dec.act == DEC_GLOBAL) {
-            c.n_fix = 0;
-            c.fix_tile = SIZE_MAX;
+            c->n_fix = 0;
+            c->fix_tile = SIZE_MAX;
             if ((rc = cascade_global(f, dec.tol, e)))
                 return rc;
             continue;
@@ -1406,16 +1513,18 @@ int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_break
         if ((rc = do_break(f, dec.sid, on_break, ctx, &E_before, e)))
             return rc;
         n++;
-        c.last = dec.sid;
-        c.w = fast ? f->opt.fast_window0 : f->opt.window0;
-        c.n_fix = 0;
-        c.fix_tile = SIZE_MAX;
-        window(f, dec.sid, c.w, c.blo, c.bhi);
-        c.have_box = 1;
-        if ((rc = fast ? relax_box_or_global(f, c.blo, c.bhi, fast_box_tol(f), fast_global_tol(f), e)
-                       : relax_box_or_global(f, c.blo, c.bhi, tol, tol, e)))
+        c->last = dec.sid;
+        c->w = fast ? f->opt.fast_window0 : f->opt.window0;
+        c->n_fix = 0;
+        c->fix_tile = SIZE_MAX;
+        window(f, dec.sid, c->w, c->blo, c->bhi);
+        c->have_box = 1;
+        if ((rc = fast ? relax_box_or_global(f, c->blo, c->bhi, fast_box_tol(f), fast_global_tol(f), e)
+                       : relax_box_or_global(f, c->blo, c->bhi, tol, tol, e)))
             return rc;
         energy_after(f, E_before);
+        if (f->pause && (rc = f->pause(f->pause_ctx, e)))
+            return rc;
     }
     *n_breaks = n;
     return DF_OK;

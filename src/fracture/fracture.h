@@ -8,6 +8,7 @@
 #define DF_FRACTURE_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "core/error.h"
@@ -99,6 +100,27 @@ typedef int (*frac_break_fn)(void *ctx, size_t sid, double force, df_error *e);
  * spring exceeds F_c and max residual <= tol_force (force rule). *n_breaks gets
  * the number of breaks. */
 int frac_cascade(frac_state *f, frac_break_fn on_break, void *ctx, long *n_breaks, df_error *e);
+
+/* Called after each break of a cascade and the window (or global) solve that follows
+ * it: there the cascade's whole state is the lattice (positions, periods, broken flags,
+ * rest lengths) plus frac_cascade_save's, so a checkpoint can be taken and a resume
+ * continue the cascade bit for bit. A nonzero return ends the cascade with that code. */
+typedef int (*frac_pause_fn)(void *ctx, df_error *e);
+void frac_set_pause(frac_state *f, frac_pause_fn fn, void *ctx);
+
+/* The cascade state that is not a function of the lattice: the cached node gradients
+ * (3 n_nodes: window solves leave their own gradient there, not a recomputation),
+ * FRAC_CASCADE_NSCAL scalars (R_bg; periodic: the moments, the seam springs' dE/dL, G0
+ * and the verify mode's copy) and FRAC_CASCADE_NINT integers (the loop's memory:
+ * certified window, last break, fast fixing tile, source, margin, count; -1 = none).
+ * frac_cascade_restore takes them back after the lattice was restored (forces, residuals
+ * and every maximum are recomputed from them exactly) and makes the next frac_cascade
+ * continue the cascade instead of starting one. DF_EINPUT for values out of range. */
+#define FRAC_CASCADE_NSCAL 9
+#define FRAC_CASCADE_NINT 13
+const double *frac_cascade_gradient(const frac_state *f);
+void frac_cascade_save(const frac_state *f, double scal[FRAC_CASCADE_NSCAL], int64_t ints[FRAC_CASCADE_NINT]);
+int frac_cascade_restore(frac_state *f, const double *grad, const double *scal, const int64_t *ints, df_error *e);
 
 /* Break metric of a spring (tension: signed force; magnitude: |force|; 0 for
  * invalid or broken slots, which therefore never exceed F_c > 0), from the cache. */

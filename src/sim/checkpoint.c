@@ -767,9 +767,29 @@ int ckpt_write(const struct sim *s, df_error *e)
     }
     /* the step predictor's state (sim.h): the previous equilibrium only when it is used */
     /* (periodic lattices: the periods after the positions, lattice_n_dof values) */
+    /* (inside a cascade x_prev holds d_k, set by the step solve even when predict_ok = 0) */
     if ((rc = ckpt_add_counter(&d, "predict_ok", s->predict_ok, e)) ||
-        (s->predict_ok && (rc = ckpt_add_array(&d, "positions_prev", s->x_prev, lattice_n_dof(s->lat), e))))
+        ((s->predict_ok || s->casc_step >= 0) &&
+         (rc = ckpt_add_array(&d, "positions_prev", s->x_prev, lattice_n_dof(s->lat), e))))
         goto out;
+    /* inside a cascade (run.c, on_pause): the step, its counts so far and the cascade
+     * state that is not a function of the lattice (frac_cascade_save); the water is at
+     * that step's time already */
+    if (s->casc_step >= 0) {
+        double scal[FRAC_CASCADE_NSCAL], loop[FRAC_CASCADE_NINT];
+        int64_t ints[FRAC_CASCADE_NINT];
+        frac_cascade_save(s->frac, scal, ints);
+        for (int i = 0; i < FRAC_CASCADE_NINT; i++)
+            loop[i] = (double)ints[i];
+        if ((rc = ckpt_add_counter(&d, "cascade_step", s->casc_step, e)) ||
+            (rc = ckpt_add_counter(&d, "cascade_breaks", s->casc_breaks, e)) ||
+            (rc = ckpt_add_counter(&d, "cascade_global", s->casc_global, e)) ||
+            (rc = ckpt_add_counter(&d, "cascade_inner", s->casc_inner, e)) ||
+            (rc = ckpt_add_array(&d, "cascade_gradient", frac_cascade_gradient(s->frac), 3 * d.n_nodes, e)) ||
+            (rc = ckpt_add_array(&d, "cascade_scalars", scal, FRAC_CASCADE_NSCAL, e)) ||
+            (rc = ckpt_add_array(&d, "cascade_loop", loop, FRAC_CASCADE_NINT, e)))
+            goto out;
+    }
     /* periodic lattices: the periods L_x, L_y (docs/periodic.md) */
     if (lattice_periodic(s->lat) &&
         (rc = ckpt_add_array(&d, "periods", lattice_positions_const(s->lat) + 3 * lattice_n_nodes(s->lat), 2, e)))
@@ -904,6 +924,29 @@ static int check_state(const char *path, const ckpt_data *d, const df_params *p,
         if (!(rg->v[k] > 0.0 && isfinite(rg->v[k])))
             return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/precond_rest[%zu] = %g is not a length", path,
                                 k, rg->v[k]);
+    /* inside a cascade: the step after the completed one, with its whole cascade state */
+    int64_t cs = -1;
+    if (!ckpt_get_counter(d, "cascade_step", &cs, NULL)) {
+        if (cs != d->step + 1 || cs > sim_n_steps(p))
+            return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': cascade_step = %lld is not the step after state/step = %lld",
+                                path, (long long)cs, (long long)d->step);
+        static const char *const CC[] = {"cascade_breaks", "cascade_global", "cascade_inner"};
+        for (int i = 0; i < 3; i++)
+            if ((rc = ckpt_get_counter(d, CC[i], &v, e)) || (rc = count_in(path, CC[i], v, 0, INT32_MAX, e)))
+                return rc;
+        const ckpt_array *cg = ckpt_get_array(d, "cascade_gradient"), *cv = ckpt_get_array(d, "cascade_scalars"),
+                         *cl = ckpt_get_array(d, "cascade_loop");
+        if (!cg || !cv || !cl || !xp || cg->n != 3 * d->n_nodes || cv->n != FRAC_CASCADE_NSCAL ||
+            cl->n != FRAC_CASCADE_NINT || xp->n != ndof_g)
+            return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': a checkpoint inside a cascade needs arrays/"
+                                              "cascade_gradient, cascade_scalars, cascade_loop and positions_prev of the lattice's sizes",
+                                path);
+        if (!all_finite(cg->v, cg->n) || !all_finite(cv->v, cv->n))
+            return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/cascade_gradient or cascade_scalars holds a non-finite value", path);
+        for (size_t k = 0; k < cl->n; k++)
+            if (!(cl->v[k] == floor(cl->v[k]) && fabs(cl->v[k]) <= (double)INT32_MAX * 16))
+                return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': arrays/cascade_loop[%zu] = %g is not an integer", path, k, cl->v[k]);
+    }
     for (int i = 0; i < d->n_times; i++)
         if (!isfinite(d->times[i].v))
             return df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': times/%s is not finite", path, d->times[i].name);
@@ -1022,7 +1065,9 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     water_model *wv = NULL;
     /* 1. replay the water field (it ignores the cracks) and compare bit for bit,
      *    before anything in dir is touched */
-    if ((rc = water_create(&p, &wv, e)) || (rc = water_replay(wv, NULL, &p, (long)d.step, e)))
+    int64_t casc = -1; /* a checkpoint inside the cascade of step casc: the water is at that step */
+    ckpt_get_counter(&d, "cascade_step", &casc, NULL);
+    if ((rc = water_create(&p, &wv, e)) || (rc = water_replay(wv, NULL, &p, casc >= 0 ? (long)casc : (long)d.step, e)))
         goto out;
     if (memcmp(water_theta_nodes(wv), d.theta_L, d.n_theta * sizeof(double)) ||
         water_time_h(wv) != d.water_t_h) {
@@ -1095,18 +1140,41 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     if ((rc = sim_reopen_outputs(s, e)) || (rc = water_recorder_create(dir, &p, &s->wrec, e)) ||
         (rc = water_replay(s->water, s->wrec, &p, s->step, e)))
         goto out;
+    /* inside a cascade: the water of its step (recorded when the step completes) */
+    if (casc >= 0 && (rc = water_advance(s->water, sim_time_of_step(&p, (long)casc), e)))
+        goto out;
     lattice_set_theta(s->lat, water_theta_nodes(s->water), p.water.theta_S, p.elastic.kappa);
     frac_refresh(s->frac);
     {
         const ckpt_array *xp = ckpt_get_array(&d, "positions_prev");
         int64_t ok = 0;
-        if (!ckpt_get_counter(&d, "predict_ok", &ok, NULL) && ok && xp && xp->n == lattice_n_dof(s->lat)) {
-            memcpy(s->x_prev, xp->v, xp->n * sizeof(double));
+        if (!ckpt_get_counter(&d, "predict_ok", &ok, NULL) && ok && xp && xp->n == lattice_n_dof(s->lat))
             s->predict_ok = 1;
-        }
+        if ((s->predict_ok || casc >= 0) && xp && xp->n == lattice_n_dof(s->lat))
+            memcpy(s->x_prev, xp->v, xp->n * sizeof(double));
         const ckpt_array *xg = ckpt_get_array(&d, "precond_positions"), *rg = ckpt_get_array(&d, "precond_rest");
         if (xg && rg && (rc = relax_restore_preconditioner(s->solver, xg->v, rg->v, e)))
             goto out;
+    }
+    if (casc >= 0) {
+        const ckpt_array *cl = ckpt_get_array(&d, "cascade_loop");
+        int64_t ints[FRAC_CASCADE_NINT], v3[3] = {0, 0, 0};
+        for (int i = 0; i < FRAC_CASCADE_NINT; i++)
+            ints[i] = (int64_t)cl->v[i];
+        ckpt_get_counter(&d, "cascade_breaks", &v3[0], NULL);
+        ckpt_get_counter(&d, "cascade_global", &v3[1], NULL);
+        ckpt_get_counter(&d, "cascade_inner", &v3[2], NULL);
+        df_error sub;
+        df_error_clear(&sub);
+        if (frac_cascade_restore(s->frac, ckpt_get_array(&d, "cascade_gradient")->v, ckpt_get_array(&d, "cascade_scalars")->v,
+                                 ints, &sub)) {
+            rc = df_error_set(e, DF_EINPUT, "resume: checkpoint '%s': %s", dir, sub.msg);
+            goto out;
+        }
+        s->casc_step = (long)casc;
+        s->casc_breaks = (long)v3[0];
+        s->casc_global = (long)v3[1];
+        s->casc_inner = (long)v3[2];
     }
     ckpt_data_free(&d);
     progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0, p.run.progress == PROGRESS_OFF,

@@ -53,6 +53,7 @@ int sim_alloc(const df_params *p, const char *dir, struct sim **out, df_error *e
     s->until_h = INFINITY;
     s->precond_switch_step = -1;
     s->precond_reb_step = -1;
+    s->casc_step = -1;
     s->ckpt_t_h = -1.0;
     const char *hook = getenv("DRYFRAC_STOP_AT_BREAK");
     s->test_stop_break = hook ? atol(hook) : 0;
@@ -223,7 +224,8 @@ struct break_ctx {
     struct sim *s;
     double t_h;
     long step;
-    long n; /* breaks of this cascade so far */
+    long n;             /* breaks of this cascade so far */
+    long glob0, inner0; /* the cascade's global solves and inner iterations count from these */
 };
 
 static int on_break(void *ctx, size_t sid, double force, df_error *e)
@@ -232,19 +234,41 @@ static int on_break(void *ctx, size_t sid, double force, df_error *e)
     struct sim *s = c->s;
     if (c->step > 0 && s->stop && s->test_stop_break > 0 && s->n_breaks + c->n + 1 == s->test_stop_break)
         *s->stop = 1;
-    /* SIGINT/SIGTERM inside a cascade (an onset step can hold ~1000 breaks, minutes at
-     * 50^3): the step is abandoned and the checkpoint on disk stands; the resume
-     * truncates what was written after it and redoes it, bit for bit, as after a
-     * kill -9 (docs/checkpoint.md). Before the first checkpoint the step finishes. */
-    if (c->step > 0 && s->stop && *s->stop && s->ckpt_t_h >= 0)
-        return df_error_set(e, DF_EINTR,
-                            "run: interrupted inside the cascade of the step to t = %g h; the checkpoint at t = %g h "
-                            "stands (what came after it is redone), continue with 'dryfrac resume %s'",
-                            c->t_h, s->ckpt_t_h, s->dir);
     c->n++;
     if (crack_out_break(s->f_cracks, s->lat, sid, c->t_h, c->step, force / s->p.elastic.F_c))
         return df_error_set(e, DF_EIO, "run: write error on cracks.tsv in '%s'", s->dir);
     s->layer_broken[spring_layer(s->lat, sid)]++;
+    return DF_OK;
+}
+
+static int checkpoint(struct sim *s, df_error *e);
+
+/* After each break of a cascade and its re-equilibration (frac_set_pause): a checkpoint
+ * inside the cascade when SIGINT/SIGTERM came (then exit 6) or run.checkpoint_wall_s
+ * passed. An onset step can hold ~1000 breaks at 50^3 and tens of thousands on a wide
+ * periodic lattice (an hour): without it a kill lost the whole step. The state there is
+ * complete (frac_cascade_save), so a resume continues bit for bit (docs/checkpoint.md). */
+static int on_pause(void *ctx, df_error *e)
+{
+    struct break_ctx *c = ctx;
+    struct sim *s = c->s;
+    const int stop = s->stop && *s->stop;
+    if (!stop && !(progress_now() - s->last_ckpt_wall >= s->p.run.checkpoint_wall_s))
+        return DF_OK;
+    const frac_stats *fs = frac_get_stats(s->frac);
+    s->casc_step = c->step;
+    s->casc_breaks = c->n;
+    s->casc_global = fs->relax_global - c->glob0;
+    s->casc_inner = fs->inner_global - c->inner0;
+    int rc = checkpoint(s, e);
+    s->casc_step = -1;
+    if (rc)
+        return rc;
+    if (stop)
+        return df_error_set(e, DF_EINTR,
+                            "run: interrupted inside the cascade of the step to t = %g h after %ld of its breaks; "
+                            "checkpoint written, continue with 'dryfrac resume %s'",
+                            c->t_h, c->n, s->dir);
     return DF_OK;
 }
 
@@ -281,7 +305,7 @@ static int initial_breaks(struct sim *s, df_error *e)
         top[j] = tmp;
     }
     qsort(top, (size_t)nb, sizeof *top, cmp_size);
-    struct break_ctx c = {s, 0.0, 0, 0};
+    struct break_ctx c = {s, 0.0, 0, 0, 0, 0};
     int rc = DF_OK;
     for (long i = 0; i < nb && !rc; i++) {
         rc = on_break(&c, top[i], 0.0, e);
@@ -373,44 +397,56 @@ int sim_step(struct sim *s, df_error *e)
     long k = s->step + 1;
     double t = sim_time_of_step(p, k), t0 = progress_now();
     int rc;
-    if ((rc = water_advance(s->water, t, e)))
-        return rc;
-    double t1 = progress_now();
-    s->wall_water += t1 - t0;
-    lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
-    /* once cracks have opened, springs have turned away from their reference
-     * directions and K0 models the Hessian poorly: rebuild the multigrid on the
-     * Hessian at the step's start (positions of step k, rest lengths of step k+1),
-     * every precond_rebuild_steps steps or precond_rebuild_breaks breaks; between
-     * rebuilds it follows the breaks exactly (mg.h), and a resume restores it from
-     * the checkpointed geometry, so resumed runs stay bit-identical */
-    if (s->precond_switch_step >= 0 && p->elastic.precond != PRECOND_REFERENCE &&
-        (s->precond_reb_step < 0 || k - s->precond_reb_step >= p->elastic.precond_rebuild_steps ||
-         s->n_breaks - s->precond_reb_breaks >= p->elastic.precond_rebuild_breaks)) {
-        if ((rc = relax_refresh_preconditioner(s->solver, e)))
+    /* resumed from a checkpoint inside this step's cascade: the water, the rest
+     * lengths, the multigrid, the step solve and the caches are restored already */
+    const int cont = s->casc_step == k;
+    double t2 = t0;
+    if (!cont) {
+        if ((rc = water_advance(s->water, t, e)))
             return rc;
-        s->precond_reb_step = k;
-        s->precond_reb_breaks = s->n_breaks;
-        s->n_precond_rebuilds++;
+        double t1 = progress_now();
+        s->wall_water += t1 - t0;
+        lattice_set_theta(s->lat, water_theta_nodes(s->water), p->water.theta_S, p->elastic.kappa);
+        /* once cracks have opened, springs have turned away from their reference
+         * directions and K0 models the Hessian poorly: rebuild the multigrid on the
+         * Hessian at the step's start (positions of step k, rest lengths of step k+1),
+         * every precond_rebuild_steps steps or precond_rebuild_breaks breaks; between
+         * rebuilds it follows the breaks exactly (mg.h), and a resume restores it from
+         * the checkpointed geometry, so resumed runs stay bit-identical */
+        if (s->precond_switch_step >= 0 && p->elastic.precond != PRECOND_REFERENCE &&
+            (s->precond_reb_step < 0 || k - s->precond_reb_step >= p->elastic.precond_rebuild_steps ||
+             s->n_breaks - s->precond_reb_breaks >= p->elastic.precond_rebuild_breaks)) {
+            if ((rc = relax_refresh_preconditioner(s->solver, e)))
+                return rc;
+            s->precond_reb_step = k;
+            s->precond_reb_breaks = s->n_breaks;
+            s->n_precond_rebuilds++;
+        }
+        s->wall_precond += progress_now() - t1;
+        /* fast rule: far below F_c a looser equilibrium decides "no break" alike */
+        const double tol_step = frac_step_tolerance(s->frac);
+        predict_positions(s);
+        relax_stats rs;
+        if ((rc = frac_relax_global(s->frac, tol_step, &rs, e)))
+            return rc;
+        s->n_relax_step++;
+        s->step_iterations += rs.iterations;
+        predict_record(s); /* d_k */
+        t2 = progress_now();
+        s->wall_step_relax += t2 - t1;
     }
-    s->wall_precond += progress_now() - t1;
-    /* fast rule: far below F_c a looser equilibrium decides "no break" alike */
-    const double tol_step = frac_step_tolerance(s->frac);
-    predict_positions(s);
-    relax_stats rs;
-    if ((rc = frac_relax_global(s->frac, tol_step, &rs, e)))
-        return rc;
-    s->n_relax_step++;
-    s->step_iterations += rs.iterations;
-    predict_record(s); /* d_k */
-    double t2 = progress_now();
-    s->wall_step_relax += t2 - t1;
-    struct break_ctx c = {s, t, k, 0};
-    long nb = 0;
     const frac_stats *fs = frac_get_stats(s->frac);
-    const long glob0 = fs->relax_global, inner0 = fs->inner_global;
-    if ((rc = frac_cascade(s->frac, on_break, &c, &nb, e)))
+    struct break_ctx c = {s, t, k, cont ? s->casc_breaks : 0, fs->relax_global - (cont ? s->casc_global : 0),
+                          fs->inner_global - (cont ? s->casc_inner : 0)};
+    const long glob0 = c.glob0, inner0 = c.inner0, nb0 = c.n;
+    s->casc_step = -1;
+    long nb = 0;
+    frac_set_pause(s->frac, on_pause, &c);
+    rc = frac_cascade(s->frac, on_break, &c, &nb, e);
+    frac_set_pause(s->frac, NULL, NULL);
+    if (rc)
         return rc;
+    nb += nb0;
     update_precond_mode(s, nb, fs->relax_global - glob0, fs->inner_global - inner0);
     s->wall_cascade += progress_now() - t2;
     s->n_breaks += nb;

@@ -91,6 +91,11 @@ struct sim {
      * alone moved (the drying drift is smooth; crack openings are not): run.c */
     double *x_prev;           /* [ckpt if predict_ok] x_k - d_k (= x_{k-1} after a step without breaks) */
     int predict_ok;           /* [ckpt] 1: x_prev is set (every step after the first of a run) */
+    /* a checkpoint inside a cascade (docs/checkpoint.md): the step whose cascade it
+     * interrupted, and that cascade's breaks, global solves and their inner iterations
+     * so far; with frac_cascade_save's state and the water at that step's time */
+    long casc_step;           /* [ckpt] step whose cascade the state is inside; -1: between steps */
+    long casc_breaks, casc_global, casc_inner; /* [ckpt if casc_step >= 0] */
     frac_stats frac_base;     /* [ckpt] cascade counters from before a resume (issue 5): run_stats.tsv
                                * and checkpoints report frac_base + frac_get_stats(frac)
                                * for the fields of SIM_FRAC_COUNTERS */
