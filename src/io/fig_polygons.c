@@ -91,7 +91,7 @@ static const char *MAP_GP =
 
 static const char *HIST_GP =
     "set terminal pngcairo enhanced size 1400,450 font 'DejaVu Sans,10'\nset output 'polygon_hist.png'\n"
-    "set multiplot layout 1,3 title sprintf('%s: cells not touching the sides and junctions of z = %.3g cm', run, zcm)\n"
+    "set multiplot layout 1,3 title sprintf('%s: cells not touching the sides (periodic: all) and junctions of z = %.3g cm', run, zcm)\n"
     /* a zero line in each panel: a section without, say, degree-3 junctions still plots */
     "set style fill solid 0.5\nset grid\nunset key\nset ylabel 'count'\nset yrange [0:*]\n"
     "set xlabel 'sides n'\nset xrange [-0.5:15.5]\n"
@@ -108,7 +108,7 @@ static const char *DEPTH_GP =
     "set multiplot layout 2,2 title sprintf('%s: cross-sections as networks against depth (docs/polygons.md)', run)\n"
     "set grid\nset xlabel 'depth z [cm]'\nset key top right\n"
     "set ylabel 'mean cell area [cm^2]'\nset logscale y\n"
-    "plot '../polygons.tsv' skip 1 using 3:($13>0 ? $15 : 1/0) with linespoints title 'cells not touching the sides', 1/0 notitle\n"
+    "plot '../polygons.tsv' skip 1 using 3:($13>0 ? $15 : 1/0) with linespoints title 'cells not touching the sides (periodic: all)', 1/0 notitle\n"
     "unset logscale y\nset ylabel 'sides n'\nset yrange [0:10]\n"
     "plot '../polygons.tsv' skip 1 using 3:($13>0 ? $18 : 1/0):19 with yerrorlines title '<n> +- sd', 6 dt 2 title 'hexagons'\n"
     "set yrange [0:1]\nset ylabel 'fraction of the junctions'\n"
