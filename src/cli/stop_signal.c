@@ -1,6 +1,6 @@
 /* stop_signal.c — the one SIGINT/SIGTERM handler of the commands that run
  * simulations: it only sets a flag, which the time loop and the ensemble
- * driver poll between steps (then checkpoint and exit 6). A signal handler can
+ * driver poll between steps and after each break of a cascade (then checkpoint and exit 6). A signal handler can
  * only reach file-scope state, hence the single static flag here. */
 #include <signal.h>
 #include <string.h>

@@ -77,7 +77,7 @@ static const key_desc KEYS[] = {
     {"run", "seed", K_U64, OFF(run.seed), 0, 0, 0, NULL, "random seed (unsigned 64-bit integer)"},
     {"run", "threads", K_INT, OFF(run.threads), 0, 1024, 0, NULL, "OpenMP threads (0 = OMP_NUM_THREADS or all cores)"},
     {"run", "checkpoint_every_h", K_DBL, OFF(run.checkpoint_every_h), 0, 0, NONNEG, NULL, "simulated hours between checkpoints (0 = only at the end and on signals)"},
-    {"run", "checkpoint_wall_s", K_DBL, OFF(run.checkpoint_wall_s), 0, 0, POS, NULL, "at most this many wall-clock seconds between checkpoints"},
+    {"run", "checkpoint_wall_s", K_DBL, OFF(run.checkpoint_wall_s), 0, 0, POS, NULL, "at most this many wall-clock seconds between checkpoints (checked between steps and after each break of a cascade)"},
     {"run", "stats_every_h", K_DBL, OFF(run.stats_every_h), 0, 0, POS, NULL, "interval of depth_stats.tsv rows [h]"},
     {"run", "progress", K_ENUM, OFF(run.progress), 0, 0, 0, "auto|off", "progress on stderr: auto (a live line on a terminal; otherwise one line per simulated 10 h and a summary) | off"},
     {"run", "vtk_times", K_LIST, OFF(run.vtk_times_h), 0, 0, NONNEG, NULL, "comma-separated VTK snapshot times [h] (empty = none)"},
