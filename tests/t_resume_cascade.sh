@@ -4,7 +4,8 @@
 # after the break it caught (exit 6), and run.checkpoint_wall_s applies inside cascades
 # too. A resume continues the cascade: every output, the final checkpoint.h5 included,
 # is the uninterrupted run's bit for bit, in fast (free and periodic), certified and
-# exact mode, with another thread count on the resume, and after kill -9 of a run that
+# exact mode, with another thread count on the resume, across a --until leg that ends at
+# the checkpoint itself, and after kill -9 of a run that
 # checkpoints after every break. The stop is raised at the n-th cascade break by the
 # test hook DRYFRAC_STOP_AT_BREAK, in the middle of each run's largest cascade.
 set -u
@@ -77,10 +78,16 @@ d="$T/b"
 DRYFRAC_STOP_AT_BREAK=$n $DRYFRAC run $B $L16 -s run.checkpoint_every_h=0 -s run.checkpoint_wall_s=1e6 -o "$d" > /dev/null 2> "$d.err"; rc=$?
 [ $rc -eq 6 ] && grep -q "inside the cascade of the step to t = $tS h after 10 of its breaks; checkpoint written" "$d.err" ||
     die "no checkpoint yet: exit $rc, $(cat "$d.err")"
+# a --until leg to the checkpoint's own time continues nothing and keeps the cascade state
+t0=$(h5dump -d /state/t_h "$d/checkpoint.h5" | sed -n 's/.*(0): //p')
+$DRYFRAC resume "$d" --until "$t0" > /dev/null 2>&1 || die "resume --until $t0 from inside the cascade failed"
+cs=$(h5dump -d /counters/cascade_step "$d/checkpoint.h5" 2>/dev/null | sed -n 's/.*(0): //p')
+[ "$cs" = "$S" ] || die "resume --until $t0: the checkpoint's cascade_step is '$cs', want $S"
 $DRYFRAC resume "$d" > /dev/null 2>&1 || die "resume after the stop (no earlier checkpoint) failed"
 for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv water_profiles.tsv; do
     cmp -s "$T/ref_fast/$f" "$d/$f" || die "b: $f differs from the uninterrupted run's"
 done
+echo "stop before any other checkpoint, --until its time, resume: identical" 
 
 # 3. a checkpoint after every break and every step (wall 1e-9 s) changes nothing; kill -9
 #    at a random moment of such a run, resume: identical, final checkpoint included (8^3)
