@@ -67,6 +67,13 @@ int main(void)
     refused("a\ta\tb\n1\t2\t3\n", 12, ":1: column 'a' named twice");
     refused("a\tb\n1\n", 6, ":2: malformed row: 1 fields, expected 2");
     refused("a\tb\n1\t2\t3\n", 10, ":2: malformed row: 3 fields, expected 2");
+    /* a row cut off by a run still writing the table: said so; a complete short row is not */
+    refused("a\tb\n1\t2\n3", 9, ":3: malformed row: 1 fields, expected 2 (one per column of the header); it is the last line and has no line end");
+    {
+        tsv_table t;
+        df_error e;
+        CHECK(load("a\tb\n1\n", 6, &t, &e) == DF_EINPUT && !strstr(e.msg, "no line end"), "a terminated short row: %s", e.msg);
+    }
     refused("a\tb\n1\tx\n", 8, ":2:2: column 'b': expected one finite number, got 'x'");
     refused("a\tb\n1\t2x\n", 9, ":2:2: column 'b': expected one finite number, got '2x'");
     refused("a\tb\nnan\t2\n", 10, ":2:1: column 'a': expected one finite number, got 'nan'");

@@ -14,6 +14,7 @@ struct tsv {
     char path[1024];
     char what[32];
     long lineno;
+    int unterminated;            /* the line just read ended at the end of the file, without '\n' */
     int ncol;
     char head[TSV_LINE_MAX];     /* the header line, split in place */
     char *names[TSV_COLS_MAX];
@@ -60,6 +61,7 @@ static int tsv_getline(tsv *t, char *buf, int *got, df_error *e)
         return df_error_set(e, DF_EINPUT, "%s%s: read error after line %ld", t->what, t->path, t->lineno);
     if (c == EOF && len == 0)
         return DF_OK;
+    t->unterminated = c == EOF;
     t->lineno++;
     if (len && buf[len - 1] == '\r')
         len--;
@@ -182,9 +184,10 @@ int tsv_next(tsv *t, int *got, df_error *e)
             continue; /* an empty line */
         if (n != t->ncol) {
             *got = 0;
-            return df_error_set(e, DF_EINPUT, "%s%s:%ld: malformed row: %s%d fields, expected %d (one per column of the header)",
+            /* a run still writing the table leaves its last row cut off, without a line end */
+            return df_error_set(e, DF_EINPUT, "%s%s:%ld: malformed row: %s%d fields, expected %d (one per column of the header)%s",
                                 t->what, t->path, t->lineno, n < 0 ? "more than " : "", n < 0 ? TSV_COLS_MAX : n,
-                                t->ncol);
+                                t->ncol, t->unterminated ? "; it is the last line and has no line end: is a run still writing the file?" : "");
         }
         return DF_OK;
     }
