@@ -795,15 +795,10 @@ int frac_cascade_restore(frac_state *f, const double *grad, const double *scal, 
         c.blo[i] = (int)ints[2 + i], c.bhi[i] = (int)ints[5 + i];
     c.fix_w = (int)ints[11];
     c.n_fix = (int)ints[12];
-    /* the caches: forces from the positions (the kernel of every update), residuals
-     * from the gradients as every update computes them, the maxima rescanned */
-    int lo[3] = {0, 0, 0}, hi[3] = {f->sx - 1, f->sy - 1, f->sz - 1};
-    update_forces(f, lo, hi);
-    memcpy(f->grad, grad, n3 * sizeof *grad);
-    for (size_t a = 0; a < f->nn; a++) {
-        const double *q = f->grad + 3 * a;
-        f->res[a] = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-    }
+    /* the caches as after a global solve that stopped on grad (forces from the positions,
+     * residuals from the gradients, every maximum rescanned), then the scalars that are
+     * not a function of them: R_bg and the periods' sums as the cascade left them */
+    refresh_all(f, grad);
     f->R_bg = scal[0];
     f->mom[0] = scal[1], f->mom[1] = scal[2];
     f->dEdL[0] = scal[3], f->dEdL[1] = scal[4];
@@ -811,11 +806,6 @@ int frac_cascade_restore(frac_state *f, const double *grad, const double *scal, 
     f->G0_keep[0] = scal[7], f->G0_keep[1] = scal[8];
     if (f->periodic)
         period_update(f);
-    if (rows_needed(f)) {
-        update_rows(f, 0, f->sz - 1, 0, f->sy - 1);
-        update_planes(f, 0, f->sz - 1);
-    }
-    update_tiles(f, lo, hi);
     f->cc = c;
     f->cc_resume = 1;
     return DF_OK;

@@ -1144,7 +1144,8 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     if (casc >= 0 && (rc = water_advance(s->water, sim_time_of_step(&p, (long)casc), e)))
         goto out;
     lattice_set_theta(s->lat, water_theta_nodes(s->water), p.water.theta_S, p.elastic.kappa);
-    frac_refresh(s->frac);
+    if (casc < 0) /* inside a cascade frac_cascade_restore refreshes the caches below */
+        frac_refresh(s->frac);
     {
         const ckpt_array *xp = ckpt_get_array(&d, "positions_prev");
         int64_t ok = 0;

@@ -438,7 +438,6 @@ int sim_step(struct sim *s, df_error *e)
     const frac_stats *fs = frac_get_stats(s->frac);
     struct break_ctx c = {s, t, k, cont ? s->casc_breaks : 0, fs->relax_global - (cont ? s->casc_global : 0),
                           fs->inner_global - (cont ? s->casc_inner : 0)};
-    const long glob0 = c.glob0, inner0 = c.inner0, nb0 = c.n;
     s->casc_step = -1;
     long nb = 0;
     frac_set_pause(s->frac, on_pause, &c);
@@ -446,8 +445,8 @@ int sim_step(struct sim *s, df_error *e)
     frac_set_pause(s->frac, NULL, NULL);
     if (rc)
         return rc;
-    nb += nb0;
-    update_precond_mode(s, nb, fs->relax_global - glob0, fs->inner_global - inner0);
+    nb = c.n; /* the whole cascade's breaks, those before a resume included (on_break counts them) */
+    update_precond_mode(s, nb, fs->relax_global - c.glob0, fs->inner_global - c.inner0);
     s->wall_cascade += progress_now() - t2;
     s->n_breaks += nb;
     predict_record(s); /* x_{k+1} - d_k */
