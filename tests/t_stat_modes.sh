@@ -1,7 +1,7 @@
 #!/bin/sh
 # t_stat_modes.sh — the fast rule against the exact reference, as statistics (issue 13):
 # 10^3 Table I, seeds 1-6, elastic.relax = exact and = fast (the default,
-# tol_decision 0.01), each a `dryfrac ensemble`; `dryfrac compare` must find every
+# tol_decision 0.03), each a `dryfrac ensemble`; `dryfrac compare` must find every
 # scalar metric (total breaks, onset, crack depth, alpha, cells per cross-section,
 # breaks by 90/100/120/150 h) within 2 combined standard errors and the layer
 # profile's chi2 at p >= 0.05 (exit 0). Deterministic for fixed seeds; not timed.

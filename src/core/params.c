@@ -110,7 +110,7 @@ void params_default(df_params *p)
     p->elastic.F_c = 0.003;
     p->elastic.tol_force = 1e-6;
     p->elastic.relax = RELAX_FAST;
-    p->elastic.tol_decision = 0.01;
+    p->elastic.tol_decision = 0.03;
     p->elastic.stop = STOP_FORCE;
     p->elastic.tol_energy = 1e-4;
     p->elastic.max_iter = 100000;
