@@ -866,7 +866,9 @@ static __attribute__((noinline)) void blk_plane(long n_run, float sgn, float *re
                                                 const float *restrict g1, const float *restrict g2,
                                                 const float *restrict g3, const uint8_t *restrict al)
 {
+#if defined(__GNUC__) && !defined(__clang__) /* clang has no ivdep (the fuzz and sanitizer builds) */
 #pragma GCC ivdep
+#endif
     for (long X = 0; X < n_run; X++) {
         const float d0 = u0[X + off] - u0[X], d1 = u1[X + off] - u1[X], d2 = u2[X + off] - u2[X];
         float f0, f1, f2;
