@@ -87,7 +87,7 @@ $DRYFRAC resume "$d" > /dev/null 2>&1 || die "resume after the stop (no earlier 
 for f in cracks.tsv depth_stats.tsv front.tsv water_mass.tsv water_profiles.tsv; do
     cmp -s "$T/ref_fast/$f" "$d/$f" || die "b: $f differs from the uninterrupted run's"
 done
-echo "stop before any other checkpoint, --until its time, resume: identical" 
+echo "stop before any other checkpoint, --until its time, resume: identical"
 
 # 3. a checkpoint after every break and every step (wall 1e-9 s) changes nothing; kill -9
 #    at a random moment of such a run, resume: identical, final checkpoint included (8^3)
