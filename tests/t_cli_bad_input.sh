@@ -49,6 +49,10 @@ for k in water.d_g water.E_p water.T lattice.L_x lattice.L_y lattice.L_z time.dt
     bad "$k = -1 is out of range: must be > 0" water -o out -s "$k=-1"
 done
 bad "time.t_end_h = -1 is out of range: must be >= 0"        water -o out -s time.t_end_h=-1
+# a lateral size that does not match N a0 (a0 = L_z / N_z): refused, in either order
+bad "lattice.L_x = 2.5 cm does not match N_x a0 = 40 x 0.125 = 5 cm" run -o out -s lattice.N_x=40 -s lattice.N_z=20 -s lattice.L_x=2.5 $S
+bad "lattice.L_y = 2.5 cm does not match N_y a0 = 40 x 0.125 = 5 cm" run -o out -s lattice.L_y=2.5 -s lattice.N_y=40 -s lattice.N_z=20 $S
+printf '[lattice]\nN_x = 8\nL_x = 1\n' > lat.ini; bad "lattice.L_x = 1 cm does not match N_x a0 = 8 x 0.05 = 0.4 cm" run -o out -c lat.ini $S
 for k in N_x N_y N_z; do
     for v in 1 0 -5 2.5 abc 1e3x; do
         bad "lattice.$k = '$v': must be an integer in [2, 1000]" water -o out -s "lattice.$k=$v"

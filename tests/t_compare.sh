@@ -109,16 +109,20 @@ cp -r "$T/A" "$T/S" && printf 'sweep_key = water.d_g\nsweep_values = 0.1,0.05\ns
 $DRYFRAC compare "$T/S" "$T/A" > /dev/null 2> "$T/sweep.err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'water.d_g over 2 values' "$T/sweep.err" || die "sweep: exit $rc, $(cat "$T/sweep.err")"
 
-# 6. mismatched lattices
-cp -r "$T/B" "$T/L" && for i in 1 2 3 4; do sed -i 's/^N_x = 4$/N_x = 5/' "$T/L/seed=$i/params.ini"; done
+# 6. mismatched lattices (each params.ini itself valid: L_x = N_x a0, a0 = L_z / N_z = 0.25 cm)
+cp -r "$T/B" "$T/L" && for i in 1 2 3 4; do
+    sed -i -e 's/^N_x = 4$/N_x = 5/' -e 's/^L_x = 1$/L_x = 1.25/' "$T/L/seed=$i/params.ini"
+done
+grep -q '^L_x = 1.25$' "$T/L/seed=1/params.ini" || die "fixture: no L_x = 1 line to change"
 $DRYFRAC compare "$T/A" "$T/L" > "$T/lat.out" 2> "$T/lat.err"; rc=$?
 [ $rc -eq 2 ] || die "mismatched lattice: exit $rc (want 2)"
 grep -q 'lattice.N_x = 4 in .* 5 in ' "$T/lat.err" || die "mismatched lattice not named: $(cat "$T/lat.err")"
 [ -s "$T/lat.out" ] && die "mismatched lattice: something on stdout"
 # ... also within one ensemble
-cp -r "$T/B" "$T/L2" && sed -i 's/^N_z = 10$/N_z = 12/' "$T/L2/seed=2/params.ini"
+cp -r "$T/B" "$T/L2" && sed -i -e 's/^N_z = 10$/N_z = 12/' -e 's/^L_z = 2.5$/L_z = 3/' "$T/L2/seed=2/params.ini"
+grep -q '^L_z = 3$' "$T/L2/seed=2/params.ini" || die "fixture: no L_z = 2.5 line to change"
 $DRYFRAC compare "$T/L2" "$T/A" > /dev/null 2> "$T/lat2.err"; rc=$?
-[ $rc -eq 2 ] && grep -q 'N_z' "$T/lat2.err" || die "mismatched lattice within B: exit $rc, $(cat "$T/lat2.err")"
+[ $rc -eq 2 ] && grep -q 'lattice.N_z = 10 in .* 12 in ' "$T/lat2.err" || die "mismatched lattice within B: exit $rc, $(cat "$T/lat2.err")"
 
 # 7. usage errors
 $DRYFRAC compare "$T/A" > /dev/null 2>&1; [ $? -eq 2 ] || die "one DIR: want exit 2"

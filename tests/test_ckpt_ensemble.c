@@ -193,8 +193,9 @@ int main(void)
     /* averages on hand-made member files (N_z = 2, t_end = 10 h, dt = 5 h) */
     ens_spec *ag = calloc(1, sizeof *ag);
     params_default(&ag->base);
-    ag->base.lattice.N_z = 2;
-    ag->base.lattice.L_z = 1.0;
+    /* through params_set, so that L_x and L_y follow N a0 as in a user's config */
+    CHECK(params_set(&ag->base, "lattice.N_z=2", &e) == DF_OK && params_set(&ag->base, "lattice.L_z=1.0", &e) == DF_OK,
+          "lattice: %s", e.msg);
     ag->base.time.t_end_h = 10.0;
     ag->base.time.dt_h = 5.0;
     ag->n_sweep = 1;

@@ -36,9 +36,9 @@ static const key_desc KEYS[] = {
     {"lattice", "N_y", K_INT, OFF(lattice.N_y), 2, 1000, 0, NULL, "lattice cells along y, integer >= 2"},
     {"lattice", "N_z", K_INT, OFF(lattice.N_z), 2, 1000, 0, NULL, "lattice cells along z (depth), integer >= 2"},
     {"lattice", "boundary_xy", K_ENUM, OFF(lattice.boundary_xy), 0, 0, 0, "free|periodic", "lateral boundaries: free (the paper's block with free sides) | periodic (x and y wrap: N_x x N_y nodes per layer, the periods L_x = N_x a0, L_y = N_y a0 relaxed with the positions, zero mean lateral stress; N_x, N_y >= 3; docs/periodic.md)"},
-    {"lattice", "L_x", K_DBL, OFF(lattice.L_x), 0, 0, POS, NULL, "system size along x [cm]"},
-    {"lattice", "L_y", K_DBL, OFF(lattice.L_y), 0, 0, POS, NULL, "system size along y [cm]"},
-    {"lattice", "L_z", K_DBL, OFF(lattice.L_z), 0, 0, POS, NULL, "system depth [cm]"},
+    {"lattice", "L_x", K_DBL, OFF(lattice.L_x), 0, 0, POS, NULL, "system size along x [cm]; must be N_x a0 (a0 = L_z/N_z, cubic lattice); when not given it follows N_x a0"},
+    {"lattice", "L_y", K_DBL, OFF(lattice.L_y), 0, 0, POS, NULL, "system size along y [cm]; must be N_y a0; when not given it follows N_y a0"},
+    {"lattice", "L_z", K_DBL, OFF(lattice.L_z), 0, 0, POS, NULL, "system depth [cm]; sets the lattice spacing a0 = L_z/N_z"},
     {"water", "rho_L", K_DBL, OFF(water.rho_L), 0, 0, POS, NULL, "density of liquid water rho_L [kg m^-3]"},
     {"water", "rho_V0", K_DBL, OFF(water.rho_V0), 0, 0, POS, NULL, "saturation vapour density rho_V0 [kg m^-3]"},
     {"water", "theta_S", K_DBL, OFF(water.theta_S), 0, 1, R_LO_OPEN | R_HI_OPEN, NULL, "saturated water content theta_S (porosity), in (0,1)"},
@@ -87,7 +87,7 @@ static const key_desc KEYS[] = {
 void params_default(df_params *p)
 {
     memset(p, 0, sizeof *p);
-    p->lattice = (lattice_params){50, 50, 50, 2.5, 2.5, 2.5, BOUNDARY_FREE};
+    p->lattice = (lattice_params){50, 50, 50, 2.5, 2.5, 2.5, BOUNDARY_FREE, 0};
     p->water.rho_L = 1.0e3;
     p->water.rho_V0 = 1.7e-2;
     p->water.theta_S = 0.5;
@@ -250,6 +250,43 @@ static int parse_value(const key_desc *k, const char *val, df_params *p, df_erro
     return df_error_set(e, DF_EINPUT, "internal: unknown key type");
 }
 
+/* The lattice is cubic with spacing a0 = L_z / N_z (the water field's grid): a lateral
+ * size not given explicitly follows N a0 whenever N_x, N_y, N_z or L_z change, so that
+ * `-s lattice.N_x=40` alone describes a 40-cell-wide sample of that spacing. */
+static void lateral_follow(lattice_params *l, const char *key)
+{
+    if (strcmp(key, "L_x") == 0)
+        l->L_given |= 1u;
+    if (strcmp(key, "L_y") == 0)
+        l->L_given |= 2u;
+    if (l->N_z <= 0 || !(l->L_z > 0))
+        return; /* validation reports it */
+    double a0 = l->L_z / l->N_z;
+    if (!(l->L_given & 1u))
+        l->L_x = l->N_x * a0;
+    if (!(l->L_given & 2u))
+        l->L_y = l->N_y * a0;
+}
+
+/* A given lateral size must be N a0: the springs work in lattice units, so L_x only
+ * scales the outputs (cell areas, maps), and a mismatch would make them silently wrong. */
+static int check_lateral(const lattice_params *l, df_error *e)
+{
+    const double a0 = l->L_z / l->N_z;
+    const char *ax[2] = {"x", "y"};
+    const double L[2] = {l->L_x, l->L_y};
+    const int N[2] = {l->N_x, l->N_y};
+    for (int i = 0; i < 2; i++) {
+        double want = N[i] * a0;
+        if (fabs(L[i] - want) > 1e-9 * want)
+            return df_error_set(e, DF_EINPUT,
+                                "lattice.L_%s = %g cm does not match N_%s a0 = %d x %g = %g cm (the lattice is cubic, "
+                                "a0 = L_z / N_z); give lattice.L_%s = %g or leave L_%s out, it then follows N_%s",
+                                ax[i], L[i], ax[i], N[i], a0, want, ax[i], want, ax[i], ax[i]);
+    }
+    return DF_OK;
+}
+
 static int assign(df_params *p, const char *section, const char *key, const char *val, df_error *e)
 {
     if (!section_known(section))
@@ -258,7 +295,10 @@ static int assign(df_params *p, const char *section, const char *key, const char
     const key_desc *k = find_key(section, key);
     if (!k)
         return df_error_set(e, DF_EINPUT, "unknown key '%s' in section [%s] (see dryfrac --help)", key, section);
-    return parse_value(k, val, p, e);
+    int rc = parse_value(k, val, p, e);
+    if (rc == DF_OK && strcmp(section, "lattice") == 0)
+        lateral_follow(&p->lattice, key);
+    return rc;
 }
 
 int params_set(df_params *p, const char *assignment, df_error *e)
@@ -381,6 +421,9 @@ int params_validate(const df_params *p, df_error *e)
                 return rc;
         }
     }
+    int rc = check_lateral(&p->lattice, e);
+    if (rc)
+        return rc;
     if (p->elastic.kappa * p->water.theta_S >= 1.0)
         return df_error_set(e, DF_EINPUT,
                             "elastic.kappa = %g with water.theta_S = %g: natural lengths would vanish; kappa*theta_S must be < 1",

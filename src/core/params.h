@@ -28,6 +28,10 @@ typedef struct lattice_params {
     int N_x, N_y, N_z;        /* lattice cells per axis (nodes = N+1; periodic x, y: N nodes, period N a0) */
     double L_x, L_y, L_z;     /* system size [cm] */
     boundary_kind boundary_xy; /* free (the paper's block) | periodic in x and y (docs/periodic.md) */
+    /* L_x, L_y given explicitly (bit 0: x, bit 1: y). Not a key: while a length is not
+     * given it follows N a0 with a0 = L_z / N_z (the lattice is cubic), and
+     * params_validate refuses a given one that does not match N a0. */
+    unsigned L_given;
 } lattice_params;
 
 typedef struct water_params {
