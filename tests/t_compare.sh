@@ -129,5 +129,15 @@ $DRYFRAC compare "$T/A" > /dev/null 2>&1; [ $? -eq 2 ] || die "one DIR: want exi
 $DRYFRAC compare "$T/A" "$T/B" --alpha-zmin 1 --alpha-zmax 0.5 > /dev/null 2>&1; [ $? -eq 2 ] || die "zmax < zmin: want exit 2"
 $DRYFRAC compare "$T/A" "$T/B" --bogus > /dev/null 2>&1; [ $? -eq 2 ] || die "unknown flag: want exit 2"
 
+# 7. one run against an ensemble: its sem is the ensemble's std, with a warning; two single runs refused
+mkdir "$T/one" && cp -r "$T/A/seed=1" "$T/one/seed=1" && mkdir "$T/one2" && cp -r "$T/A/seed=2" "$T/one2/seed=2"
+$DRYFRAC compare "$T/one" "$T/A" > "$T/one.out" 2> "$T/one.err"; rc=$?
+[ $rc -le 1 ] && grep -q "'$T/one' holds one run" "$T/one.err" || die "one run: exit $rc, $(cat "$T/one.err")"
+# total_breaks: sem_A (col 4) equals B's sem x sqrt(n_B) (cols 7, 5)
+awk -F'\t' '$1 == "total_breaks" { d = $4 - $7 * sqrt($5); exit !(d < 1e-6 * $4 && d > -1e-6 * $4 && $4 > 0) }' "$T/one.out" ||
+    die "one run: sem_A is not B's std: $(grep total_breaks "$T/one.out")"
+$DRYFRAC compare "$T/one" "$T/one2" > /dev/null 2> "$T/one2.err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'one run each' "$T/one2.err" || die "two single runs: exit $rc, $(cat "$T/one2.err")"
+
 [ $fail -eq 0 ] && echo "t_compare: ok"
 exit $fail

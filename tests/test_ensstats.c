@@ -28,7 +28,11 @@ static void test_mean_sem(void)
     n = ensstats_mean_sem(y, 1, &m, &s);
     CHECK(n == 0 && isnan(m) && isnan(s), "empty: n %d mean %g sem %g", n, m, s);
     n = ensstats_mean_sem(y + 1, 1, &m, &s);
-    CHECK(n == 1 && m == 1 && s == 0, "one value: n %d mean %g sem %g", n, m, s);
+    CHECK(n == 1 && m == 1 && isnan(s), "one value: n %d mean %g sem %g (no spread)", n, m, s);
+    /* equal values: exactly zero spread and the value itself (3 x 1.4 / 3 rounds) */
+    const double q[] = {1.4, 1.4, 1.4};
+    n = ensstats_mean_sem(q, 3, &m, &s);
+    CHECK(n == 3 && m == 1.4 && s == 0, "equal values: mean %.17g sem %g", m, s);
 }
 
 static void test_compare(void)
@@ -66,6 +70,18 @@ static void test_compare(void)
     const double nn[] = {NAN, NAN};
     ensstats_compare(nn, 2, nn, 2, &r);
     CHECK(r.n_a == 0 && r.n_b == 0 && isnan(r.z) && r.ok, "both empty: ok %d", r.ok);
+    /* one run against an ensemble: its sem is the ensemble's std (a = 10 12 14: std 2) */
+    const double one[] = {17};
+    ensstats_compare(one, 1, a, 3, &r);
+    CHECK(r.pooled == 1, "single A: pooled %d", r.pooled);
+    CHECK_CLOSE(r.sem_a, 2.0, 1e-15, 0);
+    CHECK_CLOSE(r.z, -5.0 / sqrt(4.0 + 4.0 / 3.0), 1e-14, 0); /* diff 12 - 17 */
+    CHECK(!r.ok, "z = %g must be DIFF", r.z);
+    ensstats_compare(a, 3, one, 1, &r);
+    CHECK(r.pooled == 2 && r.z > 2.1 && r.z < 2.2, "single B: pooled %d z %g", r.pooled, r.z);
+    CHECK_CLOSE(r.sem_b, 2.0, 1e-15, 0);
+    ensstats_compare(one, 1, one, 1, &r);
+    CHECK(isnan(r.z) && !r.ok, "two single runs: z %g ok %d", r.z, r.ok);
     ensstats_compare(nn, 2, a, 3, &r);
     CHECK(r.n_a == 0 && r.n_b == 3 && isnan(r.z) && !r.ok, "one empty: ok %d", r.ok);
 }

@@ -17,10 +17,13 @@
 
 int ensstats_mean_sem(const double *x, int n, double *mean, double *sem)
 {
-    int m = 0;
-    double s = 0;
+    int m = 0, same = 1;
+    double s = 0, first = NAN;
     for (int i = 0; i < n; i++)
         if (!isnan(x[i])) {
+            if (!m)
+                first = x[i];
+            same &= x[i] == first;
             s += x[i];
             m++;
         }
@@ -28,8 +31,13 @@ int ensstats_mean_sem(const double *x, int n, double *mean, double *sem)
         *mean = *sem = NAN;
         return 0;
     }
-    *mean = s / m;
+    /* equal values: their mean and a zero spread exactly (s / m may round: 3 x 1.4 / 3) */
+    *mean = same ? first : s / m;
     if (m < 2) {
+        *sem = NAN; /* one value has no spread to estimate */
+        return m;
+    }
+    if (same) {
         *sem = 0.0;
         return m;
     }
@@ -45,12 +53,26 @@ void ensstats_compare(const double *a, int na, const double *b, int nb, ensstats
 {
     r->n_a = ensstats_mean_sem(a, na, &r->mean_a, &r->sem_a);
     r->n_b = ensstats_mean_sem(b, nb, &r->mean_b, &r->sem_b);
+    r->pooled = 0;
     if (!r->n_a || !r->n_b) {
         r->diff = r->z = NAN;
         r->ok = !r->n_a && !r->n_b; /* undefined in both: no difference to see */
         return;
     }
     r->diff = r->mean_b - r->mean_a;
+    /* A single run's standard error is its ensemble's spread: taken from the other
+     * side's sample standard deviation (equal variances assumed, flagged in pooled). */
+    if (r->n_a == 1 && r->n_b >= 2) {
+        r->sem_a = r->sem_b * sqrt((double)r->n_b);
+        r->pooled = 1;
+    } else if (r->n_b == 1 && r->n_a >= 2) {
+        r->sem_b = r->sem_a * sqrt((double)r->n_a);
+        r->pooled = 2;
+    } else if (r->n_a == 1 && r->n_b == 1) {
+        r->z = NAN; /* two single runs: no spread on either side */
+        r->ok = 0;
+        return;
+    }
     double var = r->sem_a * r->sem_a + r->sem_b * r->sem_b;
     if (var > 0)
         r->z = r->diff / sqrt(var);

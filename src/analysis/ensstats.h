@@ -22,15 +22,19 @@
  * for which the metric is undefined, e.g. the onset time of a run without breaks). */
 typedef struct ensstats_row {
     int n_a, n_b;          /* members with a value */
-    double mean_a, sem_a;  /* sem = sample std (n-1) / sqrt(n); 0 for n = 1; NaN for n = 0 */
+    double mean_a, sem_a;  /* sem = sample std (n-1) / sqrt(n), exactly 0 for equal values; for a
+                            * single value the other side's sample std (pooled); NaN for n = 0 */
     double mean_b, sem_b;
     double diff;           /* mean_b - mean_a */
     double z;              /* diff / sqrt(sem_a^2 + sem_b^2); 0 if both sems and diff are 0, +-inf if only
                             * the sems are 0; NaN if a sample is empty */
-    int ok;                /* |z| <= ENSSTATS_Z_LIMIT, or both samples empty (undefined in both) */
+    int ok;                /* |z| <= ENSSTATS_Z_LIMIT, or both samples empty (undefined in both);
+                            * 0 for two single values (z NaN) */
+    int pooled;            /* 1: sem_a, 2: sem_b taken from the other side's spread (n = 1) */
 } ensstats_row;
 
-/* Mean and standard error of the mean of the non-NaN entries of x[0..n); returns their count. */
+/* Mean and standard error of the mean of the non-NaN entries of x[0..n); returns their
+ * count. The sem is NaN for one entry, exactly 0 when all entries are equal. */
 int ensstats_mean_sem(const double *x, int n, double *mean, double *sem);
 
 /* Compare samples a[0..na) and b[0..nb) (NaN entries skipped). */

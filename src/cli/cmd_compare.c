@@ -346,7 +346,8 @@ static void usage(FILE *f)
             "  cross-section, as dryfrac polygons with min-nodes M, default 4), breaks_by_90h ... 150h, and\n"
             "  layer_Z=k (final broken_cum per layer). stdout: TSV 'metric n_A mean_A sem_A n_B mean_B sem_B\n"
             "  diff z verdict' (sem = std/sqrt(n), diff = B - A, z = diff/sqrt(sem_A^2 + sem_B^2), ok if\n"
-            "  |z| <= 2); the last row, layer_chi2_dof=D, holds the layer profile's chi^2 in the diff column\n"
+            "  |z| <= 2; one run on a side: its sem is the other side's std, a warning says so, and two single\n"
+            "  runs are refused); the last row, layer_chi2_dof=D, holds the layer profile's chi^2 in the diff column\n"
             "  and its p-value in the z column (ok if p >= 0.05). Summary line on stderr.\n"
             "  exit: 0 every scalar metric ok and p >= 0.05, 1 the ensembles differ, 2 bad input\n");
 }
@@ -409,6 +410,14 @@ int cmd_compare(int argc, char **argv)
     int rc, status = 0;
     if ((rc = load_ensemble(&A, NULL, &o, &e)) || (rc = load_ensemble(&B, &A.m[0], &o, &e)))
         goto out;
+    if (A.n < 2 && B.n < 2) {
+        rc = df_error_set(&e, DF_EINPUT, "compare: '%s' and '%s' hold one run each: at least one side needs two "
+                          "or more, for a spread to compare against", A.dir, B.dir);
+        goto out;
+    }
+    if (A.n < 2 || B.n < 2)
+        fprintf(stderr, "compare: warning: '%s' holds one run; its standard error is the other ensemble's "
+                "sample standard deviation (equal spreads assumed)\n", A.n < 2 ? A.dir : B.dir);
     const df_params *pa = &A.m[0].p, *pb = &B.m[0].p;
     int nl = pa->lattice.N_z + 1;
     double a0 = pa->lattice.L_z / pa->lattice.N_z;
