@@ -431,8 +431,8 @@ int cmd_compare(int argc, char **argv)
     if (pa->time.t_end_h != pb->time.t_end_h)
         fprintf(stderr, "compare: warning: time.t_end_h = %g in '%s', %g in '%s'\n", pa->time.t_end_h, A.m[0].dir,
                 pb->time.t_end_h, B.m[0].dir);
-    fprintf(stderr, "compare: A = %s (%d members), B = %s (%d members); cross-sections z = %g, %g, %g cm are layers", A.dir,
-            A.n, B.dir, B.n, o.cell_z[0], o.cell_z[1], o.cell_z[2]);
+    fprintf(stderr, "compare: A = %s (%d member%s), B = %s (%d member%s); cross-sections z = %g, %g, %g cm are layers",
+            A.dir, A.n, A.n == 1 ? "" : "s", B.dir, B.n, B.n == 1 ? "" : "s", o.cell_z[0], o.cell_z[1], o.cell_z[2]);
     int below = 0;
     for (int k = 0; k < CMP_N_CELLS; k++) {
         int Z = ensstats_nearest_layer(o.cell_z[k], a0, pa->lattice.N_z);
