@@ -101,6 +101,21 @@ kill -TERM $pid; wait $pid
 $DRYFRAC resume "$d" > "$T/res2.out" 2>&1 || { cat "$T/res2.out"; die "resume of the ensemble dir failed"; }
 same_tree "$T/serial" "$d" "interrupted + resume DIR vs serial"
 
+# --jobs 2 interrupted while the first two members (seed 1) run: the message counts only those that
+# finished (the re-run keeps exactly those), not the interrupted ones; then it continues
+d="$T/jobsint"
+DRYFRAC_SLOW_AFTER_H=4 $DRYFRAC ensemble $P $E --jobs 2 -o "$d" > "$T/jobsint.out" 2>&1 & pid=$!
+i=0; m3="$d/water.d_g=0.050/seed=1/depth_stats.tsv"
+while [ "$(cat "$m3" 2>/dev/null | wc -l)" -le 60 ] && [ $i -lt 4000 ]; do sleep 0.01; i=$((i+1)); done
+kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 6 ] || die "--jobs 2 interrupted: exit $rc, expected 6"
+said=$(sed -n 's/.*ensemble interrupted (\([0-9]*\) of 4 members done.*/\1/p' "$T/jobsint.out")
+$DRYFRAC resume "$d" > "$T/jobsint2.out" 2>&1 || { cat "$T/jobsint2.out"; die "resume of the --jobs 2 ensemble failed"; }
+kept=$(grep -c "kept (finished before)" "$T/jobsint2.out")
+[ -n "$said" ] && [ "$said" = "$kept" ] && [ "$kept" -lt 4 ] ||
+    die "--jobs 2 interrupted: the message said '${said:-nothing}' members done, the resume kept $kept: $(cat "$T/jobsint.out")"
+same_tree "$T/serial" "$d" "--jobs 2 interrupted + resume DIR vs serial"
+
 # a finished ensemble again: everything kept, same files
 $DRYFRAC ensemble $P $E -o "$T/serial" > "$T/keep.out" 2>&1 || die "re-run of a finished ensemble failed"
 [ "$(grep -c 'kept' "$T/keep.out")" -eq 4 ] || die "finished ensemble: not all members kept"

@@ -395,8 +395,10 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         free(pidx);
         return df_error_set(e, DF_EMEM, "out of memory");
     }
-    int next = 0, done = 0, running = 0, stopped = 0, first_rc = 0, first_idx = -1, interrupted = 0, forwarded = 0,
-        quit_rank = 0;
+    /* done: members whose process ended (drives the loop); finished: those that ended with
+     * status 0, the count the interruption message reports (an interrupted member is not done) */
+    int next = 0, done = 0, finished = 0, running = 0, stopped = 0, first_rc = 0, first_idx = -1, interrupted = 0,
+        forwarded = 0, quit_rank = 0;
     while (done < n || stopped < size - 1 || running > 0) {
         int progress = 0;
         if (stop && *stop && !forwarded) {
@@ -434,6 +436,7 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
                         first_rc = msg[1];
                 } else if (msg[0] >= 0) {
                     done++;
+                    finished += msg[1] == 0;
                     if (msg[1] && !first_rc) {
                         first_rc = msg[1];
                         first_idx = msg[0];
@@ -464,6 +467,7 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
                         pids[s] = 0;
                         running--;
                         done++;
+                        finished += rc == 0;
                     }
                 progress = 1;
             }
@@ -479,7 +483,7 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         df_error_set(e, DF_EINTR,
                      "ensemble interrupted (%d of %d members done, the running ones checkpointed); continue with "
                      "'dryfrac resume %s' or the same command",
-                     done, n, dir);
+                     finished, n, dir);
     } else if (first_rc && e && first_idx >= 0) {
         char sub[2048];
         df_params p;
@@ -492,7 +496,7 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         first_rc = df_error_set(e, DF_EINTR,
                                 "ensemble interrupted (%d of %d members done); continue with 'dryfrac resume %s' or "
                                 "the same command",
-                                done, n, dir);
+                                finished, n, dir);
     return first_rc;
 }
 
