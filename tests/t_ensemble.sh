@@ -46,6 +46,20 @@ for Z in 0 1 2; do
 done
 echo "ensemble_depth.tsv agrees with an awk recount of cracks.tsv"
 
+# ensemble_fit.tsv: range (the peak at Z >= 1 down to the deepest layer with >= 10 % of it)
+# and least-squares exponent, recomputed from ensemble_depth.tsv
+for v in 0.100 0.050; do
+    want=$(awk -F'\t' -v v=$v '$1 == v && $2 == 30 { m[$3] = $6; z[$3] = $4; if ($3 > nl) nl = $3 }
+        END { p = 1; for (L = 1; L <= nl; L++) if (m[L] > m[p]) p = L
+              e = p; for (L = p; L <= nl; L++) if (m[L] >= 0.1 * m[p]) e = L
+              for (L = p; L <= e; L++) if (m[L] > 0) { x = log(z[L]); y = log(m[L]); sx += x; sy += y; sxx += x*x; sxy += x*y; n++ }
+              b = (n >= 3) ? (n*sxy - sx*sy) / (n*sxx - sx*sx) : "nan"
+              printf "%.4g %.10g %.10g %d", b, z[p], z[e], n }' "$T/serial/ensemble_depth.tsv")
+    got=$(awk -F'\t' -v v=$v '$1 == v { printf "%.4g %.10g %.10g %d", $3, $6, $7, $8 }' "$T/serial/ensemble_fit.tsv")
+    [ -n "$got" ] && [ "$want" = "$got" ] || die "ensemble_fit: d_g=$v '$got', recomputed '$want'"
+done
+echo "ensemble_fit.tsv agrees with an awk fit of ensemble_depth.tsv ($got)"
+
 # ensemble_cells.tsv: the members' cells, each counted by `dryfrac polygons` on its own
 # (8^3, a0 = 0.3125 cm: z = 0.3 cm is layer 1), then averaged here
 for f in ensemble_slope.tsv ensemble_alpha.tsv ensemble_cells.tsv; do

@@ -240,8 +240,25 @@ static void test_slope(void)
     CHECK(!ensstats_plateau(z, sl, N, 0.1, 0.15, 4, &i0, &i1), "alternating slopes: no plateau");
 }
 
+/* The crack_d fit range: from the peak (layer >= 1) to the deepest layer with >= 10 %
+ * of it, past a dip; the surface layer 0 (z = 0) never counts. */
+static void test_peak_range(void)
+{
+    const double tail[] = {5000, 1000, 800, 300, 120, 99, 5, 1, 0};
+    int p = -1, e = -1;
+    CHECK(ensstats_peak_range(tail, 9, 0.1, &p, &e) && p == 1 && e == 4, "tail: peak %d end %d (want 1, 4)", p, e);
+    const double dip[] = {0, 400, 1000, 50, 200, 0};
+    CHECK(ensstats_peak_range(dip, 6, 0.1, &p, &e) && p == 2 && e == 4, "dip: peak %d end %d (want 2, 4)", p, e);
+    const double tie[] = {0, 5, 5, 0};
+    CHECK(ensstats_peak_range(tie, 4, 0.1, &p, &e) && p == 1 && e == 2, "tie: peak %d end %d (want 1, 2)", p, e);
+    const double top[] = {7, 0, 0};
+    p = e = -7;
+    CHECK(!ensstats_peak_range(top, 3, 0.1, &p, &e) && p == -7 && e == -7, "surface only: peak %d end %d", p, e);
+}
+
 int main(void)
 {
+    test_peak_range();
     test_slope();
     test_mean_sem();
     test_compare();

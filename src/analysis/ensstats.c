@@ -189,6 +189,23 @@ double ensstats_crack_depth(const double *z, const double *cum, int n, double fr
     return depth;
 }
 
+int ensstats_peak_range(const double *cum, int n, double frac, int *i_peak, int *i_end)
+{
+    int p = -1;
+    for (int i = 1; i < n; i++)
+        if (cum[i] > 0 && (p < 0 || cum[i] > cum[p]))
+            p = i;
+    if (p < 0)
+        return 0;
+    int e = p;
+    for (int i = p; i < n; i++)
+        if (cum[i] >= frac * cum[p])
+            e = i;
+    *i_peak = p;
+    *i_end = e;
+    return 1;
+}
+
 int ensstats_alpha(const double *z, const double *cum, int n, double zmin, double zmax, ensstats_fit_fn fit,
                    double *alpha, int *n_used, df_error *e)
 {

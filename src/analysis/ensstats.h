@@ -56,6 +56,12 @@ void ensstats_profile_chi2(const ensstats_row *rows, int n, double *chi2, int *d
  * the deepest layer with cum >= frac * max(cum); NaN if every count is 0 (or n = 0). */
 double ensstats_crack_depth(const double *z, const double *cum, int n, double frac);
 
+/* The fit range of Fig. crack_d (layers in order of depth, layer 0 the surface, z = 0):
+ * *i_peak the layer i >= 1 of the largest count (the shallowest on ties), *i_end the
+ * deepest layer at or below it whose count is >= frac times the peak's. Returns 0 (and
+ * leaves both unset) if no layer i >= 1 holds a positive count. */
+int ensstats_peak_range(const double *cum, int n, double frac, int *i_peak, int *i_end);
+
 /* The power-law fit ens_fit_power (src/sim/ensemble.h) has this signature; passed in so
  * that this module does not depend on the layer above it. */
 typedef int (*ensstats_fit_fn)(const double *z, const double *y, int n, double *A, double *b, double *b_se);

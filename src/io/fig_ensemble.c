@@ -365,7 +365,7 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
     fprintf(f, FIGE_TERM, 1100, 650);
     fprintf(f, "set output 'crack_d.png'\nset logscale xy\nset format y '10^{%%L}'\nset key outside right top font ',10'\n"
                "set xlabel 'z [cm]'\nset ylabel 'broken springs in the cross section at t = %g h'\n"
-               "set title 'Fig. crack\\_d: mean ± s.e. over seeds; lines: least-squares power law'\n",
+               "set title 'Fig. crack\\_d: mean ± s.e. over seeds; lines: power law fitted from the peak to 10%% of it'\n",
             times[nt - 1]);
     fprintf(f, "plot ");
     for (int k = 0; k < nv; k++) {

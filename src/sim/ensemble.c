@@ -607,6 +607,7 @@ static const double ENS_ALPHA_ZLO[] = {0.1, 0.2, 0.3}, ENS_ALPHA_ZHI[] = {0.5, 0
 #define ENS_PLATEAU_ZMIN 0.1
 #define ENS_PLATEAU_TOL 0.15
 #define ENS_PLATEAU_MIN 4
+#define ENS_FIT_FRAC 0.1 /* ensemble_fit.tsv: fit down to this fraction of the peak */
 
 /* Member-wise alpha over [zlo, zhi] of the final profiles fin[L * ns + s]: mean +- sem. */
 static int alpha_row(FILE *fa, const char *val, const char *kind, const double *z, const double *fin, int nl, int ns,
@@ -737,7 +738,8 @@ int ens_aggregate(const char *dir, const ens_spec *sp, df_error *e)
     fprintf(fm, "# ensemble of %d seeds per value of %s; normalised water mass (water_mass.tsv mass_norm)\n", ns, key);
     fprintf(fm, "sweep_value\tt_h\tn_members\tmean_mass_norm\tsem_mass_norm\n");
     fprintf(ff, "# power law mean_broken ~ z^exponent at t_end, least squares in log-log from the layer of the maximum "
-                "(Z >= 1) down to the deepest layer with mean > 0\n");
+                "(Z >= 1) down to the deepest layer with mean >= %g of it (as Fig. crack_d of a single run)\n",
+            ENS_FIT_FRAC);
     fprintf(ff, "sweep_value\tt_h\texponent\texponent_se\tprefactor\tz_min_cm\tz_max_cm\tn_points\n");
     fprintf(fl, "member\tsweep_value\tseed\tdir\tbreaks\n");
     fprintf(fs, "# local slope d ln N / d ln z of each member's final profile (centred on layer Z), mean and s.e. "
@@ -841,27 +843,26 @@ int ens_aggregate(const char *dir, const ens_spec *sp, df_error *e)
             tsv_table_free(&t);
         }
         double dz = p.lattice.L_z / p.lattice.N_z;
-        double zf[1024], yf[1024];
-        int nf = 0, zmax_i = -1;
-        double best = -1;
+        double zf[1024], yf[1024], fin[1024];
+        int nf = 0;
         for (int j = 0; j < nt; j++)
             for (int L = 0; L < nl; L++) {
                 double m, se;
                 mean_sem(cum + ((size_t)j * nl + L) * ns, ns, &m, &se);
                 fprintf(fd, "%s\t%.10g\t%d\t%.10g\t%d\t%.10g\t%.10g\n", val, tt[j], L, L * dz, ns, m, se);
-                if (j == nt - 1 && L >= 1 && m > best) {
-                    best = m;
-                    zmax_i = L;
-                }
+                if (j == nt - 1 && L < 1024)
+                    fin[L] = m;
             }
-        for (int L = zmax_i > 0 ? zmax_i : 1; L < nl && nf < 1024; L++) {
-            double m, se;
-            mean_sem(cum + ((size_t)(nt - 1) * nl + L) * ns, ns, &m, &se);
-            if (!(m > 0))
-                break;
-            zf[nf] = L * dz;
-            yf[nf++] = m;
-        }
+        /* the single run's rule (fig_cracks.c): from the peak down to the deepest layer that
+         * still holds ENS_FIT_FRAC of it; the sparse tail below (a few breaks per layer)
+         * would otherwise pull the line far off the body of the profile */
+        int i_peak, i_end;
+        if (ensstats_peak_range(fin, nl < 1024 ? nl : 1024, ENS_FIT_FRAC, &i_peak, &i_end))
+            for (int L = i_peak; L <= i_end; L++)
+                if (fin[L] > 0) {
+                    zf[nf] = L * dz;
+                    yf[nf++] = fin[L];
+                }
         double A = NAN, b = NAN, bse = NAN;
         if (ens_fit_power(zf, yf, nf, &A, &b, &bse))
             A = b = bse = NAN;
