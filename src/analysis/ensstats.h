@@ -17,6 +17,9 @@
 #define ENSSTATS_P_LIMIT 0.05
 /* crack depth: the deepest layer holding at least this fraction of the largest layer's count */
 #define ENSSTATS_DEPTH_FRAC 0.05
+/* Fig. crack_d's power-law fit: from the peak down to the deepest layer holding at least this
+ * fraction of the peak's count (ensstats_peak_range; the single run's and the ensemble's) */
+#define ENSSTATS_FIT_FRAC 0.1
 
 /* One metric of two samples A and B. NaN entries of a sample are left out (a member
  * for which the metric is undefined, e.g. the onset time of a run without breaks). */

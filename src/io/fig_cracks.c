@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "analysis/ensstats.h"
 #include "core/params.h"
 #include "figures.h"
 #include "core/outdir.h"
@@ -207,18 +208,17 @@ static int fig_crack_water(const char *fd, const char *dir, const figc_depth *d,
 /* --- crack_d: final cumulative count vs z, log-log, power-law fit ---------- */
 
 /* Least squares log l = a + alpha log z over z in [z_peak, deepest z with l >=
- * frac_min * l_peak]; returns the number of points used. */
+ * ENSSTATS_FIT_FRAC * l_peak] (ensstats_peak_range, the ensemble's rule too); returns the
+ * number of points used. */
 static int figc_fit(const figc_depth *d, double *alpha, double *dalpha, double *z0, double *z1, double *amp)
 {
-    int i = d->nt - 1, Zp = 1;
-    for (int Z = 1; Z < d->nz; Z++)
-        if (TV(&d->tab, (size_t)i * d->nz + Z, 3) > TV(&d->tab, (size_t)i * d->nz + Zp, 3))
-            Zp = Z;
-    double lp = TV(&d->tab, (size_t)i * d->nz + Zp, 3);
-    int Ze = Zp;
-    for (int Z = Zp; Z < d->nz; Z++)
-        if (TV(&d->tab, (size_t)i * d->nz + Z, 3) >= 0.1 * lp)
-            Ze = Z;
+    /* the final profile; nz = N_z + 1 <= 1001 (params.c caps N_z at 1000) */
+    double cum[1024];
+    const int i = d->nt - 1, nz = d->nz < 1024 ? d->nz : 1024;
+    for (int Z = 0; Z < nz; Z++)
+        cum[Z] = TV(&d->tab, (size_t)i * d->nz + Z, 3);
+    int Zp = 1, Ze = nz - 1; /* no break below the surface: the whole depth, nothing to fit */
+    ensstats_peak_range(cum, nz, ENSSTATS_FIT_FRAC, &Zp, &Ze);
     int n = 0;
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (int Z = Zp; Z <= Ze; Z++) {

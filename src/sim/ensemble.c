@@ -607,7 +607,6 @@ static const double ENS_ALPHA_ZLO[] = {0.1, 0.2, 0.3}, ENS_ALPHA_ZHI[] = {0.5, 0
 #define ENS_PLATEAU_ZMIN 0.1
 #define ENS_PLATEAU_TOL 0.15
 #define ENS_PLATEAU_MIN 4
-#define ENS_FIT_FRAC 0.1 /* ensemble_fit.tsv: fit down to this fraction of the peak */
 
 /* Member-wise alpha over [zlo, zhi] of the final profiles fin[L * ns + s]: mean +- sem. */
 static int alpha_row(FILE *fa, const char *val, const char *kind, const double *z, const double *fin, int nl, int ns,
@@ -739,7 +738,7 @@ int ens_aggregate(const char *dir, const ens_spec *sp, df_error *e)
     fprintf(fm, "sweep_value\tt_h\tn_members\tmean_mass_norm\tsem_mass_norm\n");
     fprintf(ff, "# power law mean_broken ~ z^exponent at t_end, least squares in log-log from the layer of the maximum "
                 "(Z >= 1) down to the deepest layer with mean >= %g of it (as Fig. crack_d of a single run)\n",
-            ENS_FIT_FRAC);
+            ENSSTATS_FIT_FRAC);
     fprintf(ff, "sweep_value\tt_h\texponent\texponent_se\tprefactor\tz_min_cm\tz_max_cm\tn_points\n");
     fprintf(fl, "member\tsweep_value\tseed\tdir\tbreaks\n");
     fprintf(fs, "# local slope d ln N / d ln z of each member's final profile (centred on layer Z), mean and s.e. "
@@ -854,10 +853,10 @@ int ens_aggregate(const char *dir, const ens_spec *sp, df_error *e)
                     fin[L] = m;
             }
         /* the single run's rule (fig_cracks.c): from the peak down to the deepest layer that
-         * still holds ENS_FIT_FRAC of it; the sparse tail below (a few breaks per layer)
+         * still holds ENSSTATS_FIT_FRAC of it; the sparse tail below (a few breaks per layer)
          * would otherwise pull the line far off the body of the profile */
         int i_peak, i_end;
-        if (ensstats_peak_range(fin, nl < 1024 ? nl : 1024, ENS_FIT_FRAC, &i_peak, &i_end))
+        if (ensstats_peak_range(fin, nl < 1024 ? nl : 1024, ENSSTATS_FIT_FRAC, &i_peak, &i_end))
             for (int L = i_peak; L <= i_end; L++)
                 if (fin[L] > 0) {
                     zf[nf] = L * dz;
