@@ -50,6 +50,7 @@ struct frac_state {
     double *tile_m, *tile_r;
     size_t *tile_s;
     double *tile_w; /* amp_shell x decay, by tile distance (tile_error) */
+    double *tile_rr; /* ntz nty: max tile_r of each tile row, as of the last tile_rows_max (tile_error's pruning) */
     double *tile_a; /* ntz: the depth factor of the shell term of a tile layer (tile_error) */
     int *tile_kx, *tile_ky; /* ntx^2, nty^2: tile distance k per axis pair (wrapped, conservative, on periodic lattices) */
     double R_bg;
@@ -252,12 +253,13 @@ int frac_create(lattice *lat, relax_solver *solver, const frac_options *opt, fra
     f->tile_m = malloc(f->ntiles * sizeof(double));
     f->tile_r = malloc(f->ntiles * sizeof(double));
     f->tile_s = malloc(f->ntiles * sizeof(size_t));
+    f->tile_rr = malloc((size_t)f->ntz * f->nty * sizeof(double));
     const int ntmax = f->ntx > f->nty ? (f->ntx > f->ntz ? f->ntx : f->ntz) : (f->nty > f->ntz ? f->nty : f->ntz);
     f->tile_w = malloc((size_t)ntmax * sizeof(double));
     f->tile_a = malloc((size_t)f->ntz * sizeof(double));
     f->tile_kx = malloc((size_t)f->ntx * f->ntx * sizeof(int));
     f->tile_ky = malloc((size_t)f->nty * f->nty * sizeof(int));
-    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_w || !f->tile_a || !f->tile_kx || !f->tile_ky) {
+    if (!f->tile_m || !f->tile_r || !f->tile_s || !f->tile_rr || !f->tile_w || !f->tile_a || !f->tile_kx || !f->tile_ky) {
         frac_free(f);
         return df_error_set(e, DF_EMEM, "fracture: out of memory for %zu tiles", f->ntiles);
     }
@@ -306,6 +308,7 @@ void frac_free(frac_state *f)
     free(f->tile_m);
     free(f->tile_r);
     free(f->tile_s);
+    free(f->tile_rr);
     free(f->tile_w);
     free(f->tile_a);
     free(f->tile_kx);
@@ -483,10 +486,64 @@ static void tile_box(const frac_state *f, size_t t, int lo[3], int hi[3])
     }
 }
 
-/* Max metric (spring, lowest id on ties) and max residual of tile t. A NaN
- * force or residual is kept (NaN wins), so that the decision sees it and the
- * cascade fails instead of passing over a spring the solver lost. */
+/* Max metric (spring, lowest id on ties) and max residual of tile t (tile_scan_slow
+ * states the NaN rule). */
+static void tile_scan_slow(frac_state *f, size_t t);
+
+/* The same maximum by a scan in increasing spring id (direction, then node: slot =
+ * d nn + node), where the first of equal metrics is the lowest id, so a strictly
+ * larger metric alone replaces the leader and each row's maximum can be taken
+ * first, without branches. A NaN anywhere: tile_scan_slow, whose NaN rule stands. */
 static void tile_scan(frac_state *f, size_t t)
+{
+    int lo[3], hi[3];
+    tile_box(f, t, lo, hi);
+    const int x0 = lo[0], x1 = hi[0], y0 = lo[1], y1 = hi[1], z0 = lo[2], z1 = hi[2];
+    const int mag = f->opt.mode == BREAK_MAGNITUDE;
+    double m1 = -INFINITY, rmax = 0;
+    size_t s1 = SIZE_MAX;
+    int nan_seen = 0;
+    for (int d = 0; d < LAT_NDIR; d++)
+        for (int Z = z0; Z <= z1; Z++)
+            for (int Y = y0; Y <= y1; Y++) {
+                const size_t base = (size_t)d * f->nn + node_at(f, 0, Y, Z);
+                const double *fr = f->force + base;
+                double rm = -INFINITY;
+                for (int X = x0; X <= x1; X++) {
+                    const double m = mag ? fabs(fr[X]) : fr[X];
+                    nan_seen |= m != m;
+                    rm = m > rm ? m : rm;
+                }
+                if (rm > m1)
+                    for (int X = x0; X <= x1; X++) {
+                        const double m = mag ? fabs(fr[X]) : fr[X];
+                        if (m > m1) {
+                            m1 = m;
+                            s1 = base + (size_t)X;
+                        }
+                    }
+            }
+    for (int Z = z0; Z <= z1 && !nan_seen; Z++)
+        for (int Y = y0; Y <= y1; Y++) {
+            const double *r = f->res + node_at(f, 0, Y, Z);
+            for (int X = x0; X <= x1; X++) {
+                nan_seen |= r[X] != r[X];
+                rmax = r[X] > rmax ? r[X] : rmax;
+            }
+        }
+    if (nan_seen) {
+        tile_scan_slow(f, t);
+        return;
+    }
+    f->tile_m[t] = m1;
+    f->tile_s[t] = s1;
+    f->tile_r[t] = rmax;
+}
+
+/* The reference scan (node by node, better()'s order): used when a force or a
+ * residual of the tile is NaN, which it keeps (NaN wins), so that the decision
+ * sees it and the cascade fails instead of passing over a spring the solver lost. */
+static void tile_scan_slow(frac_state *f, size_t t)
 {
     int lo[3], hi[3];
     tile_box(f, t, lo, hi);
@@ -1108,6 +1165,20 @@ static inline double fast_bg(const frac_state *f)
  * the Chebyshev node distance d between the tiles (window shells: their residual is balanced and acts locally),
  * times the depth factor of tile t's layer (tile_a: min(depth_cap, 1 + depth_gain Z/4)).
  * *src gets the tile of that largest term. */
+/* tile_rr: the largest residual of each tile row (NaNs passed over, as tile_error
+ * passes over them); tile_error reads it, so call this after the tiles change. */
+static void tile_rows_max(frac_state *f)
+{
+    const size_t nrow = (size_t)f->ntz * f->nty;
+    for (size_t row = 0; row < nrow; row++) {
+        const double *r = f->tile_r + row * f->ntx;
+        double m = 0;
+        for (int x = 0; x < f->ntx; x++)
+            m = r[x] > m ? r[x] : m;
+        f->tile_rr[row] = m;
+    }
+}
+
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
     int tt[3];
@@ -1122,6 +1193,13 @@ static double tile_error(const frac_state *f, size_t t, size_t *src)
         const int kz = tile_dk(z, tz);
         for (int y = 0; y < f->nty; y++) {
             const int ky = kyt[y], kzy = kz > ky ? kz : ky; /* x, y: wrapped on periodic lattices */
+            /* the decay does not grow with the distance and r >= 0: no tile of a row
+             * whose largest residual at the row's least distance stays <= best can
+             * beat best (exact: rounding is monotone), so the row is passed over */
+            if (!(f->tile_rr[(size_t)z * f->nty + y] * w[kzy] > best)) {
+                u += (size_t)f->ntx;
+                continue;
+            }
             for (int x = 0; x < f->ntx; x++, u++) {
                 const double r = f->tile_r[u];
                 if (!(r * w0 > best)) /* the decay is <= 1; NaN falls through to the caller's check */
@@ -1209,6 +1287,7 @@ static int decide_fast(frac_state *f, cascade_ctx *c, frac_decision *dec, df_err
     }
     if (isnan(f->R_per))
         return df_error_set(e, DF_ENUM, "fracture: NaN period residual (numerical failure)");
+    tile_rows_max(f);
     const int brk = m1 > Fc;
     const double thr = (brk ? m1 : Fc) + eps;
     /* no tile's shell term exceeds amp_shell rmax x its layer's depth factor */
@@ -1354,6 +1433,7 @@ static int verify_fast(frac_state *f, const frac_decision *dec, df_error *e)
         free(est);
         return df_error_set(e, DF_EMEM, "fracture: out of memory (verify)");
     }
+    tile_rows_max(f);
     for (size_t t = 0; t < f->ntiles; t++) {
         est[t] = tile_error(f, t, NULL);
         if (rsv)

@@ -789,11 +789,19 @@ void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const 
     }
 }
 
+static size_t box_nodes_lat(const int lo[3], const int hi[3])
+{
+    return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
+}
+
 void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, const int lo[3], const int hi[3])
 {
     const size_t n = L->n, len = lat_box_len(lo, hi);
     const float gnf = L->exact_hessian ? 0.0f : 1.0f;
     const long bx = hi[0] - lo[0] + 3;
+    /* every (d, Z) writes its own blocks: the planes are shared out without a
+     * barrier between directions, and the blocks do not depend on the thread count */
+#pragma omp parallel if (box_nodes_lat(lo, hi) > LAT_PAR_NODES)
     for (int d = 0; d < LAT_NDIR; d++) {
         int r0[3], r1[3];
         box_dir_range(L, d, lo, hi, r0, r1);
@@ -801,6 +809,7 @@ void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, 
             continue;
         const int m = r1[0] - r0[0] + 1;
         const float kf = (float)L->k[d];
+#pragma omp for schedule(static) nowait
         for (int Z = r0[2]; Z <= r1[2]; Z++) {
             const float af = (float)L->rest[d * L->sz + Z];
             for (int Y = r0[1]; Y <= r1[1]; Y++) {
