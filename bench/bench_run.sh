@@ -10,7 +10,11 @@
 BUILD=${1:-build}; TEND=${2:-200}; shift 2
 [ $# -gt 0 ] || set -- 20 30 40
 THREADS=${THREADS:-2}; MODE=${MODE:-fast}; OUT=${OUT:-/tmp/dryfrac_bench_run}
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+# OpenMP wait policy: the runtime's default (threads spin briefly, then sleep) unless
+# OMP_WAIT_POLICY is set. Alone on the machine the default is what a user gets and the
+# fastest (2026-12-21, 100x100x50 stretches: passive 1.3-1.5x slower, its every fork
+# wakes a sleeping thread); set OMP_WAIT_POLICY=passive beside other jobs, where
+# spinning threads take their cores.
 printf 'size\tmode\tthreads\tt_end_h\twall_s\tbreaks\tstep_s\twindow_s\tglobal_s\tscan_s\toutput_s\tms_per_break\tmax_rss_MB\n'
 for S in "$@"; do
     case "$S" in
