@@ -318,11 +318,6 @@ void frac_free(frac_state *f)
 
 /* --- caches ------------------------------------------------------------- */
 
-/* Forces of all springs whose origin lies in [lo,hi] (already clipped). */
-static size_t box_nodes(const int lo[3], const int hi[3])
-{
-    return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
-}
 
 /* 1 if node (X, Y, Z) of the node array lies in the clip_box'ed box [lo, hi]
  * (on periodic lattices, in its wrapped part too). */
@@ -336,6 +331,7 @@ static inline int in_box(const frac_state *f, int X, int Y, int Z, const int lo[
     return dx <= hi[0] - lo[0] && dy <= hi[1] - lo[1];
 }
 
+/* Forces of all springs whose origin lies in [lo,hi] (already clipped). */
 static void update_forces(frac_state *f, const int lo[3], const int hi[3])
 {
     lattice_spring_forces_box(f->lat, lo, hi, f->force);
@@ -351,7 +347,7 @@ static void update_residuals_g(frac_state *f, const int lo[3], const int hi[3], 
     const lat_stencil S = lattice_stencil(f->lat);
     double per[2];
     lattice_periods(f->lat, per);
-#pragma omp parallel for schedule(static) if (box_nodes(lo, hi) > LAT_PAR_NODES)
+#pragma omp parallel for schedule(static) if (lat_box_nodes(lo, hi) > LAT_PAR_NODES)
     for (int Z = lo[2]; Z <= hi[2]; Z++)
         for (int Y = lo[1]; Y <= hi[1]; Y++)
             for (int X = lo[0]; X <= hi[0]; X++) {
@@ -1158,13 +1154,6 @@ static inline double fast_bg(const frac_state *f)
     return bg;
 }
 
-/* fast: a-posteriori estimate of the force error of the springs of tile t against
- * the exact equilibrium (docs/fracture.md): fast_bg (amp_global x the residual the
- * last global solve left everywhere; periodic: + the periods' term), plus amp_shell
- * x the largest tile residual weighted by its decay (1 + d/decay_len)^-decay_pow with
- * the Chebyshev node distance d between the tiles (window shells: their residual is balanced and acts locally),
- * times the depth factor of tile t's layer (tile_a: min(depth_cap, 1 + depth_gain Z/4)).
- * *src gets the tile of that largest term. */
 /* tile_rr: the largest residual of each tile row (NaNs passed over, as tile_error
  * passes over them); tile_error reads it, so call this after the tiles change. */
 static void tile_rows_max(frac_state *f)
@@ -1179,6 +1168,13 @@ static void tile_rows_max(frac_state *f)
     }
 }
 
+/* fast: a-posteriori estimate of the force error of the springs of tile t against
+ * the exact equilibrium (docs/fracture.md): fast_bg (amp_global x the residual the
+ * last global solve left everywhere; periodic: + the periods' term), plus amp_shell
+ * x the largest tile residual weighted by its decay (1 + d/decay_len)^-decay_pow with
+ * the Chebyshev node distance d between the tiles (window shells: their residual is balanced and acts locally),
+ * times the depth factor of tile t's layer (tile_a: min(depth_cap, 1 + depth_gain Z/4)).
+ * *src gets the tile of that largest term. */
 static double tile_error(const frac_state *f, size_t t, size_t *src)
 {
     int tt[3];

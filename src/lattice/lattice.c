@@ -789,11 +789,6 @@ void lattice_hess_blocks_box(const lattice *L, const double *x, float *G, const 
     }
 }
 
-static size_t box_nodes_lat(const int lo[3], const int hi[3])
-{
-    return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
-}
-
 void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, const int lo[3], const int hi[3])
 {
     const size_t n = L->n, len = lat_box_len(lo, hi);
@@ -801,7 +796,7 @@ void lattice_hess_blocks_boxlocal(const lattice *L, const double *x, float *Gb, 
     const long bx = hi[0] - lo[0] + 3;
     /* every (d, Z) writes its own blocks: the planes are shared out without a
      * barrier between directions, and the blocks do not depend on the thread count */
-#pragma omp parallel if (box_nodes_lat(lo, hi) > LAT_PAR_NODES)
+#pragma omp parallel if (lat_box_nodes(lo, hi) > LAT_PAR_NODES)
     for (int d = 0; d < LAT_NDIR; d++) {
         int r0[3], r1[3];
         box_dir_range(L, d, lo, hi, r0, r1);
@@ -1173,7 +1168,7 @@ void lattice_spring_forces_box(const lattice *L, const int lo[3], const int hi[3
     int clo[3], chi[3];
     if (!lat_clip_box(L, lo, hi, clo, chi))
         return;
-    const size_t nbox = (size_t)(chi[0] - clo[0] + 1) * (size_t)(chi[1] - clo[1] + 1) * (size_t)(chi[2] - clo[2] + 1);
+    const size_t nbox = lat_box_nodes(clo, chi);
 #pragma omp parallel for schedule(static) if (nbox > LAT_PAR_NODES)
     for (int Z = clo[2]; Z <= chi[2]; Z++)
         for (int d = 0; d < LAT_NDIR; d++) {

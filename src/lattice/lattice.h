@@ -28,6 +28,12 @@
  * (bench/RESULTS.md). */
 #define LAT_PAR_NODES 1000
 
+/* Nodes of the box [lo,hi] (inclusive; the caller's box is non-empty). */
+static inline size_t lat_box_nodes(const int lo[3], const int hi[3])
+{
+    return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
+}
+
 typedef struct lattice lattice;
 
 extern const int LAT_DIR[LAT_NDIR][3];

@@ -145,15 +145,10 @@ static inline void window_node(const lattice *W, const lattice *P, const int lo[
     *p = lat_st_node(&P->st, X, Y, Z);
 }
 
-static inline size_t window_count(const int lo[3], const int hi[3])
-{
-    return (size_t)(hi[0] - lo[0] + 1) * (size_t)(hi[1] - lo[1] + 1) * (size_t)(hi[2] - lo[2] + 1);
-}
-
 void lattice_window_gather(const lattice *W, const lattice *P, const int lo[3], const int hi[3], const double *vP,
                            double *vW)
 {
-    for (size_t k = 0, n = window_count(lo, hi); k < n; k++) {
+    for (size_t k = 0, n = lat_box_nodes(lo, hi); k < n; k++) {
         size_t a, p;
         int w[2];
         window_node(W, P, lo, hi, k, &a, &p, w);
@@ -164,7 +159,7 @@ void lattice_window_gather(const lattice *W, const lattice *P, const int lo[3], 
 void lattice_window_store(const lattice *W, lattice *P, const int lo[3], const int hi[3], const double *gW, double *gP)
 {
     const double Lx = P->x[3 * P->n], Ly = P->x[3 * P->n + 1];
-    for (size_t k = 0, n = window_count(lo, hi); k < n; k++) {
+    for (size_t k = 0, n = lat_box_nodes(lo, hi); k < n; k++) {
         size_t a, p;
         int w[2];
         window_node(W, P, lo, hi, k, &a, &p, w);
