@@ -76,6 +76,16 @@ echo "ensemble_cells.tsv agrees with dryfrac polygons per member ($got cells at 
 # --jobs 2
 $DRYFRAC ensemble $P $E --jobs 2 -o "$T/jobs" > "$T/jobs.out" 2>&1 || { cat "$T/jobs.out"; die "--jobs 2 failed"; }
 same_tree "$T/serial" "$T/jobs" "--jobs 2 vs serial"
+# the members' progress (stderr not a terminal): one line per simulated 10 h, each naming its member
+for m in water.d_g=0.100/seed=1 water.d_g=0.100/seed=2 water.d_g=0.050/seed=1 water.d_g=0.050/seed=2; do
+    for t in 10.0 20.0 30.0; do
+        grep -q "^dryfrac: $T/jobs/$m: t=$t/30 h breaks=[0-9]* wall .* ETA " "$T/jobs.out" ||
+            die "--jobs 2: no progress line of $m at t = $t h: $(grep -c '^dryfrac: ' "$T/jobs.out") progress lines"
+    done
+done
+[ "$(grep -c "^dryfrac: .*: t=" "$T/serial.out")" -eq 12 ] || die "serial: expected 12 member progress lines"
+DRYFRAC_PROGRESS=0 $DRYFRAC ensemble $(echo "$P" | sed "s/t_end_h=30/t_end_h=10/; s/vtk_times=30/vtk_times=10/") $E -o "$T/silent" > "$T/silent.out" 2>&1 || die "DRYFRAC_PROGRESS=0 ensemble failed"
+! grep -q "^dryfrac: .*: t=" "$T/silent.out" || die "DRYFRAC_PROGRESS=0: members still printed progress"
 
 # MPI
 if command -v mpirun >/dev/null; then

@@ -12,6 +12,7 @@
 #include "cli.h"
 #include "sim/checkpoint.h"
 #include "sim/ensemble.h"
+#include "sim/sim.h"
 
 int cmd_resume(int argc, char **argv)
 {
@@ -45,7 +46,7 @@ int cmd_resume(int argc, char **argv)
         return rc;
     }
     int finished = 0;
-    rc = ckpt_resume(o.positional, 0, o.until_h, o.relax, stop, &finished, &e);
+    rc = ckpt_resume(o.positional, SIM_QUIET_NONE, o.until_h, o.relax, stop, &finished, &e);
     if (rc)
         return cli_report(&e);
     if (finished)

@@ -24,7 +24,7 @@ int cmd_run(int argc, char **argv)
         return cli_report(&e);
     volatile sig_atomic_t *stop = cli_install_stop_handler();
     if (!o.n_sweep) {
-        rc = sim_run_fresh(&o.params, o.out_dir, stop, 0, &e);
+        rc = sim_run_fresh(&o.params, o.out_dir, stop, SIM_QUIET_NONE, &e);
     } else {
         /* DIR/sweep.tsv (key value subdir), as 'water' writes it, for the figures */
         FILE *f = outdir_open(o.out_dir, "sweep.tsv", "w", &e);
@@ -44,7 +44,7 @@ int cmd_run(int argc, char **argv)
                 (rc = outdir_path(sub, sizeof sub, o.out_dir, name, &e)) || (rc = outdir_prepare(sub, 1, &e)))
                 break;
             fprintf(stderr, "run: %s\n", name);
-            rc = sim_run_fresh(&p, sub, stop, 0, &e);
+            rc = sim_run_fresh(&p, sub, stop, SIM_QUIET_NONE, &e);
             if (!rc) {
                 fprintf(f, "%s\t%s\t%s\n", o.sweep_key, o.sweep_values[i], name);
                 fflush(f);

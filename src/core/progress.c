@@ -52,6 +52,14 @@ void progress_log(progress *pg, double clock, double frac, const char *label)
     fflush(stderr);
 }
 
+void progress_logs_only(progress *pg)
+{
+    if (pg->enabled) {
+        pg->enabled = 0;
+        pg->log = pg->log_every > 0;
+    }
+}
+
 void progress_update(progress *pg, double frac, const char *label)
 {
     if (!pg->enabled)

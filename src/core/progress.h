@@ -23,6 +23,9 @@ void progress_update(progress *pg, double frac, const char *label);
 /* Log line when the caller's clock has reached the next log point (log mode only). */
 void progress_log(progress *pg, double clock, double frac, const char *label);
 void progress_finish(progress *pg, const char *label);
+/* After progress_start: log lines instead of the live line, even on a terminal
+ * (processes that share one: an ensemble's members); nothing if it was off. */
+void progress_logs_only(progress *pg);
 
 /* Monotonic wall clock in seconds. */
 double progress_now(void);

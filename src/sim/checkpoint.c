@@ -1180,6 +1180,8 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     ckpt_data_free(&d);
     progress_start(&s->pg, s->n_steps ? (double)s->step / (double)s->n_steps : 1.0, p.run.progress == PROGRESS_OFF,
                    SIM_LOG_EVERY_H, s->t_h);
+    if (s->quiet == SIM_QUIET_MEMBER)
+        progress_logs_only(&s->pg);
     /* 3. continue */
     rc = sim_run_close(s, e);
 out:

@@ -113,7 +113,7 @@ int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, int relax_overr
  * for bit with the stored theta_L, then the run state restored, cracks.tsv /
  * depth_stats.tsv / front.tsv truncated to the checkpointed offsets, water files
  * regenerated, and the time loop continued to t_end (sim_run + sim_finish).
- * A finished run: *finished = 1, DF_OK, nothing done. quiet: no progress line.
+ * A finished run: *finished = 1, DF_OK, nothing done. quiet: SIM_QUIET_* (sim.h).
  * until_h (INFINITY: none): stop once the simulated time reaches it, with a
  * checkpoint and DF_OK (the run stays resumable).
  * relax_override (-1: none): continue in another elastic.relax mode, named

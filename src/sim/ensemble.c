@@ -903,9 +903,9 @@ int ens_run_member_sim(void *ctx, const df_params *p, const char *dir, int resum
     volatile sig_atomic_t *stop = ctx;
     if (resume) {
         int finished = 0;
-        return ckpt_resume(dir, 1, INFINITY, -1, stop, &finished, e);
+        return ckpt_resume(dir, SIM_QUIET_MEMBER, INFINITY, -1, stop, &finished, e);
     }
-    return sim_run_fresh(p, dir, stop, 1, e);
+    return sim_run_fresh(p, dir, stop, SIM_QUIET_MEMBER, e);
 }
 
 /* --jobs N forks N members at once on this machine: each checks the memory

@@ -457,9 +457,10 @@ int sim_step(struct sim *s, df_error *e)
     s->t_h = t;
     if ((rc = outputs_due(s, e)))
         return rc;
-    if (!s->quiet) {
-        char label[160];
-        snprintf(label, sizeof label, "t=%.1f/%.0f h breaks=%ld", t, p->time.t_end_h, s->n_breaks + s->n_initial);
+    if (s->quiet != SIM_QUIET_ALL) {
+        char label[SIM_DIR_MAX + 160];
+        snprintf(label, sizeof label, "%s%st=%.1f/%.0f h breaks=%ld", s->quiet == SIM_QUIET_MEMBER ? s->dir : "",
+                 s->quiet == SIM_QUIET_MEMBER ? ": " : "", t, p->time.t_end_h, s->n_breaks + s->n_initial);
         double frac = s->n_steps ? (double)k / (double)s->n_steps : 1.0;
         progress_update(&s->pg, frac, label);
         progress_log(&s->pg, t, frac, label);
@@ -519,6 +520,8 @@ int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *st
     if (rc)
         return rc;
     s->quiet = quiet;
+    if (quiet == SIM_QUIET_MEMBER)
+        progress_logs_only(&s->pg);
     s->stop = stop;
     rc = sim_run_close(s, e);
     sim_free(s);
@@ -603,7 +606,7 @@ int sim_finish(struct sim *s, df_error *e)
         if (!rc)
             rc = rc2;
     }
-    if (!s->quiet) {
+    if (s->quiet == SIM_QUIET_NONE) { /* a member's end: the ensemble's own line says it */
         char label[160];
         snprintf(label, sizeof label, "t=%.1f h breaks=%ld", s->t_h, s->n_breaks + s->n_initial);
         progress_finish(&s->pg, label);

@@ -83,7 +83,7 @@ struct sim {
 
     progress pg;              /* [runtime] */
     volatile sig_atomic_t *stop; /* [runtime] set by SIGINT/SIGTERM handlers (may be NULL) */
-    int quiet;                /* [runtime] 1: no progress line */
+    int quiet;                /* [runtime] SIM_QUIET_*: what progress goes to stderr */
     double until_h;           /* [runtime] sim_run stops (with a checkpoint) at this time; INFINITY: t_end */
     int lock_fd;              /* [runtime] outdir_lock of dir, held from sim_alloc to sim_free */
 
@@ -134,9 +134,14 @@ int sim_run(struct sim *s, df_error *e);
  * (sim_run wrote the checkpoint). */
 int sim_run_close(struct sim *s, df_error *e);
 
+/* Progress of a run on stderr (struct sim's quiet): the line of progress.h (a live
+ * line on a terminal, log lines otherwise); none; or, for an ensemble's members
+ * (several share one stderr), the log lines only, each naming the run directory. */
+enum { SIM_QUIET_NONE = 0, SIM_QUIET_ALL = 1, SIM_QUIET_MEMBER = 2 };
+
 /* The whole life of a fresh run into dir (already prepared): create, run to t_end,
  * finish (run_stats.tsv) or, when stopped by *stop, flush after the checkpoint
- * (DF_EINTR); quiet suppresses the progress line. */
+ * (DF_EINTR); quiet: SIM_QUIET_*. */
 int sim_run_fresh(const df_params *p, const char *dir, volatile sig_atomic_t *stop, int quiet, df_error *e);
 
 /* Flush the output files and record their offsets in off_* (before a checkpoint). */
