@@ -31,9 +31,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", e.msg);
         return 2;
     }
-    float *G = malloc(sizeof(float) * LAT_HB * LAT_NDIR * n), *u = malloc(12 * n), *y = malloc(12 * n),
-          *z = malloc(12 * n);
-    double *g = malloc(24 * n), *t[5];
+    /* n_dof = 3n + 2 on periodic lattices (the periods): the gradient and the vectors hold them */
+    const size_t nd = lattice_n_dof(L);
+    float *G = malloc(sizeof(float) * LAT_HB * LAT_NDIR * n), *u = calloc(nd, sizeof(float)),
+          *y = calloc(nd, sizeof(float)), *z = calloc(nd, sizeof(float));
+    double *g = malloc(sizeof(double) * nd), *t[5];
     for (int k = 0; k < 5; k++)
         t[k] = malloc(sizeof(double) * (size_t)reps);
     if (!G || !u || !y || !z || !g || !t[0] || !t[1] || !t[2] || !t[3] || !t[4]) {
