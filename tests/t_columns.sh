@@ -5,7 +5,9 @@
 # an independent awk over the members' polygons.tsv (cell area, sides at a plane) and
 # front.tsv (the front's passage time and speed at z = 0.1 cm, linear between rows);
 # `dryfrac figures ENSDIR` draws the three column figures; an unfinished member, or -o
-# with an ensemble, is refused with exit 2, one line and nothing written.
+# with an ensemble, is refused with exit 2, one line and nothing written; with
+# --finished the finished members alone are averaged (the partial table checked
+# against the full one and against the lone seed), and their figures drawn.
 D=${DRYFRAC:-build/dryfrac}
 D=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
 W=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_tcol.XXXXXX") || exit 1
@@ -56,6 +58,30 @@ rm -f "bad/water.d_g=0.030/seed=2/checkpoint.h5"
 "$D" polygons bad > log 2>&1; rc=$?
 [ $rc -eq 2 ] && [ "$(wc -l < log)" -eq 1 ] && [ ! -e bad/ensemble_columns.tsv ] && [ ! -e "bad/water.d_g=0.100/seed=1/polygons.tsv" ] &&
     ok "unfinished member: exit 2, one line, nothing written" || { die "unfinished member: exit $rc"; cat log; }
+# --finished: the same unfinished ensemble, its 3 finished members only. d_g 0.100 is the
+# full ensemble's (both seeds); d_g 0.030 is seed 1's own polygons.tsv; the unfinished
+# member is skipped and left alone; the figures of the partial ensemble say so
+"$D" polygons bad --finished > log 2>&1 && grep -q "water.d_g=0.030/seed=2 has not finished: skipped" log &&
+    grep -q "^# partial: 3 of the 4 members" bad/ensemble_columns.tsv && [ ! -e "bad/water.d_g=0.030/seed=2/polygons.tsv" ] &&
+    ok "--finished: 3 of 4 members, the unfinished one skipped" || { die "--finished"; cat log; }
+pcol() { awk -F'\t' -v v="$1" -v z="$2" -v c="$3" '/^#/ { next } $1 == "sweep_value" { for (i = 1; i <= NF; i++) k[$i] = i; next }
+        $1 == v && $2 == z { print $k[c] }' bad/ensemble_columns.tsv; }
+for Z in 1 3; do
+    a=$(pcol 0.100 "$Z" area_cm2_mean); b=$(col 0.100 "$Z" area_cm2_mean)
+    [ -n "$a" ] && [ "$a" = "$b" ] && ok "--finished: d_g 0.100 Z $Z area $a, as the whole ensemble's" || die "--finished: d_g 0.100 Z $Z: $a, whole $b"
+    a=$(pcol 0.030 "$Z" area_cm2_mean); n=$(pcol 0.030 "$Z" n_members)
+    b=$(awk -F'\t' -v z="$Z" '$1 == "t_h" { for (i = 1; i <= NF; i++) k[$i] = i; next }
+        $k["Z"] == z && $k["net_counted"] > 0 { printf "%.10g\n", $k["net_area_mean_cm2"] }' "bad/water.d_g=0.030/seed=1/polygons.tsv")
+    { [ "$n" -le 1 ] && { [ -z "$b" ] && [ "$a" = nan ] || close "$a" "$b"; }; } &&
+        ok "--finished: d_g 0.030 Z $Z area ${a} from seed 1 alone (n_members $n)" || die "--finished: d_g 0.030 Z $Z: $a, seed 1 '$b', n $n"
+done
+"$D" figures bad > log 2>&1 && [ -s bad/figures/columns_area.png ] && grep -q "partial: 3 of 4 members" bad/figures/columns_area.gp &&
+    ok "figures of a partial ensemble: the column figures, titled partial" || { die "figures of a partial ensemble"; cat log; }
+rm -rf nofin && cp -r bad nofin && rm -f nofin/*/seed=*/checkpoint.h5 nofin/ensemble_columns.tsv
+"$D" polygons nofin --finished > log 2>&1; rc=$?
+[ $rc -eq 2 ] && [ ! -e nofin/ensemble_columns.tsv ] && ok "--finished with no finished member: exit 2" || die "--finished, none finished: exit $rc"
+"$D" polygons "ens/water.d_g=0.100/seed=1" --finished > log 2>&1; rc=$?
+[ $rc -eq 2 ] && ok "--finished on one run: exit 2" || die "--finished on one run: exit $rc"
 "$D" polygons ens -o out > log 2>&1; rc=$?
 [ $rc -eq 2 ] && [ ! -e out ] && ok "-o with an ensemble: exit 2" || die "-o with an ensemble: exit $rc"
 

@@ -196,6 +196,7 @@ static int write_tables(const char *out, const df_params *p, double t_max, const
 typedef struct poly_cli {
     const char *zlist;
     double t_max, min_nodes, half_thick, gaps;
+    int finished_only; /* --finished: an ensemble's finished members only */
 } poly_cli;
 
 /* The analysis of one run directory, written to out (a new directory) or to dir. With
@@ -291,30 +292,48 @@ static int polygons_one(const char *dir, const char *out, const poly_cli *c, int
 }
 
 /* An ensemble directory: every member checked (finished, a run directory) before the
- * first is analysed, then ensemble_columns.tsv over the members (ens_columns.c). */
+ * first is analysed, then ensemble_columns.tsv over the members (ens_columns.c).
+ * With --finished (an ensemble still running, or stopped between sessions) the
+ * unfinished members are skipped and named; at least one must have finished. */
 static int polygons_ensemble(const char *dir, const poly_cli *c, df_error *e)
 {
     ens_spec *sp = malloc(sizeof *sp);
     if (!sp)
         return df_error_set(e, DF_EMEM, "polygons: out of memory");
-    int rc = ens_read_spec(dir, sp, e);
+    int rc = ens_read_spec(dir, sp, e), n_use = 0;
     const int nm = rc ? 0 : ens_n_members(sp);
+    unsigned char *use = rc ? NULL : calloc((size_t)nm + 1, 1);
+    if (!rc && !use)
+        rc = df_error_set(e, DF_EMEM, "polygons: out of memory");
     for (int pass = 0; pass < 2 && !rc; pass++)
         for (int i = 0; i < nm && !rc; i++) {
             df_params p;
             char sub[512], mdir[4096];
             if ((rc = ens_member(sp, i, &p, sub, sizeof sub, e)) || (rc = outdir_path(mdir, sizeof mdir, dir, sub, e)))
                 break;
-            if (!pass && ens_member_state(mdir) != ENS_DONE)
-                rc = df_error_set(e, DF_EINPUT, "polygons: ensemble member '%s' has not finished (dryfrac resume %s)", mdir, dir);
-            else
-                rc = polygons_one(mdir, NULL, c, !pass, e);
+            if (!pass) {
+                use[i] = ens_member_state(mdir) == ENS_DONE;
+                n_use += use[i];
+                if (!use[i] && !c->finished_only)
+                    rc = df_error_set(e, DF_EINPUT,
+                                      "polygons: ensemble member '%s' has not finished (dryfrac resume %s; or "
+                                      "--finished: the finished members only)",
+                                      mdir, dir);
+                else if (!use[i])
+                    printf("polygons: member %s has not finished: skipped\n", sub);
+                else
+                    rc = polygons_one(mdir, NULL, c, 1, e);
+            } else if (use[i])
+                rc = polygons_one(mdir, NULL, c, 0, e);
         }
+    if (!rc && !n_use)
+        rc = df_error_set(e, DF_EINPUT, "polygons: no member of the ensemble '%s' has finished yet", dir);
     if (!rc)
-        rc = ens_columns_write(dir, sp, e);
+        rc = ens_columns_write(dir, sp, use, e);
     if (!rc)
-        printf("polygons: %d members; column statistics in %s/ensemble_columns.tsv\n", nm, dir);
+        printf("polygons: %d of %d members; column statistics in %s/ensemble_columns.tsv\n", n_use, nm, dir);
     free(sp);
+    free(use);
     return rc;
 }
 
@@ -324,9 +343,11 @@ int cmd_polygons(int argc, char **argv)
     df_error_clear(&e);
     const char *dir = NULL, *zlist = NULL, *out = NULL;
     double t_max = -1, min_nodes = 4, half_thick = 1, gaps = 0;
+    int finished_only = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
             printf("usage: dryfrac polygons DIR [--t-h T] [--z LIST] [-o OUT] [--min-nodes M] [--half-thickness H] [--close-gaps G]\n"
+                   "                        [--finished]\n"
                    "  cells of each cross-section Z: components of in-plane springs not cut by a crack,\n"
                    "  a crack being a broken spring with a horizontal component within Z-H..Z+H (default H = 1);\n"
                    "  and the section as a planar network (junctions, edges, dangling cracks; docs/polygons.md);\n"
@@ -335,7 +356,8 @@ int cmd_polygons(int argc, char **argv)
                    "  G: extend crack tips straight ahead by up to G a0 to meet another crack (default 0: off);\n"
                    "  DIR an ensemble (dryfrac ensemble): every finished member in place, then DIR/ensemble_columns.tsv,\n"
                    "  per sweep value and plane the members' mean and standard error of cells, area, sides, junctions\n"
-                   "  and the drying front's passage time and speed (dryfrac figures DIR plots it)\n");
+                   "  and the drying front's passage time and speed (dryfrac figures DIR plots it);\n"
+                   "  --finished: an ensemble still running or stopped: its finished members only (the others named)\n");
             return 0;
         }
         int has_val = i + 1 < argc;
@@ -350,6 +372,8 @@ int cmd_polygons(int argc, char **argv)
             zlist = argv[++i];
         else if (!strcmp(argv[i], "-o") && has_val)
             out = argv[++i];
+        else if (!strcmp(argv[i], "--finished"))
+            finished_only = 1;
         else if (argv[i][0] != '-' && !dir)
             dir = argv[i];
         else {
@@ -361,13 +385,17 @@ int cmd_polygons(int argc, char **argv)
         df_error_set(&e, DF_EINPUT, "polygons: missing DIR");
         return cli_report(&e);
     }
-    poly_cli c = {zlist, t_max, min_nodes, half_thick, gaps};
+    poly_cli c = {zlist, t_max, min_nodes, half_thick, gaps, finished_only};
     if (ens_is_ensemble_dir(dir)) {
         if (out) {
             df_error_set(&e, DF_EINPUT, "polygons: -o is for one run; an ensemble's members are analysed in place");
             return cli_report(&e);
         }
         return polygons_ensemble(dir, &c, &e) ? cli_report(&e) : 0;
+    }
+    if (finished_only) {
+        df_error_set(&e, DF_EINPUT, "polygons: --finished is for an ensemble directory; '%s' is one run", dir);
+        return cli_report(&e);
     }
     return polygons_one(dir, out, &c, 0, &e) ? cli_report(&e) : 0;
 }

@@ -6,6 +6,7 @@
  * all with standard-error bars over the seeds; with ensemble_columns.tsv (dryfrac polygons
  * ENSDIR) the column figures: cell area, sides and junctions against depth, column size
  * against the drying front's speed. gnuplot scripts beside the PNGs. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -169,6 +170,19 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
         return DF_EINPUT;
     if (!outdir_exists(path))
         return DF_OK;
+    if (mkdir(fdir, 0777) && errno != EEXIST)
+        return df_error_set(e, DF_EIO, "figures: cannot create %s: %s", fdir, strerror(errno));
+    /* a partial ensemble (polygons --finished): its titles say how many members */
+    char part[96] = "";
+    FILE *hf = fopen(path, "r");
+    if (hf) {
+        char line[512];
+        int used, all;
+        while (fgets(line, sizeof line, hf) && line[0] == '#')
+            if (sscanf(line, "# partial: %d of the %d members", &used, &all) == 2)
+                snprintf(part, sizeof part, "; partial: %d of %d members", used, all);
+        fclose(hf);
+    }
     fige_row *r[M_N] = {NULL};
     size_t n[M_N] = {0};
     int rc = DF_OK;
@@ -212,7 +226,7 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
         fprintf(f, FIGE_TERM, 900, 650);
         fprintf(f, "set output 'columns_area.png'\nset logscale xy\nset key outside right top font ',10'\n"
                    "set xlabel 'depth z [cm]'\nset ylabel 'mean cell area [cm^2]'\n"
-                   "set title 'Column cross-sections: mean cell area (interior cells; mean ± s.e. over seeds)'\nplot ");
+                   "set title 'Column cross-sections: mean cell area (interior cells; mean ± s.e. over seeds%s)'\nplot ", part);
         fige_plot_values(f, key, vals, nv, "col_area.dat", "yerrorlines pt 7 ps 0.6");
         fclose(f);
         if (!(rc = fig_run_gnuplot(fdir, "columns_area", e)))
@@ -223,8 +237,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
     if (!rc) {
         fprintf(f, FIGE_TERM, 1400, 1000);
         fprintf(f, "set output 'columns_shape.png'\nset multiplot layout 2,2 title 'Column cross-sections against depth "
-                   "(planar network, interior cells; mean ± s.e. over seeds)'\nset xlabel 'depth z [cm]'\n"
-                   "set key top right font ',9'\n");
+                   "(planar network, interior cells; mean ± s.e. over seeds%s)'\nset xlabel 'depth z [cm]'\n"
+                   "set key top right font ',9'\n", part);
         static const char *const YL[4] = {"mean number of sides <n>", "fraction of hexagons P(n = 6)",
                                           "fraction of Y-like junctions (3 angles 120° ± 20°)",
                                           "fraction of T-like junctions (an angle 180° ± 20°)"};
@@ -243,9 +257,9 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
     if (!rc) {
         fprintf(f, FIGE_TERM, 1400, 600);
         fprintf(f, "set output 'columns_front.png'\nset multiplot layout 1,2 title 'Column size and the drying front "
-                   "(front.tsv: the depth where vapour and liquid fluxes are equal)'\nset key top right font ',9'\n"
+                   "(front.tsv: the depth where vapour and liquid fluxes are equal%s)'\nset key top right font ',9'\n"
                    "set logscale xy\nset xlabel 'front speed v at depth z [cm/h]'\nset ylabel 'sqrt(mean cell area) [cm]'\n"
-                   "set title 'column size against front speed (constant product: a line of slope -1)'\nplot ");
+                   "set title 'column size against front speed (constant product: a line of slope -1)'\nplot ", part);
         fige_plot_values(f, key, vals, nv, "col_front.dat", "yerrorbars pt 7 ps 0.6");
         fprintf(f, "unset logscale xy\nset logscale x\nset xlabel 'depth z [cm]'\nset ylabel 'sqrt(A) v [cm^2/h]'\n"
                    "set title 'sqrt(A) x front speed against depth'\nplot ");
@@ -264,15 +278,13 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
 {
     *made = 0;
     char path[8192], fdir[4096];
-    if (outdir_path(path, sizeof path, dir, "ensemble_depth.tsv", e))
+    if (outdir_path(path, sizeof path, dir, "ensemble_depth.tsv", e) || outdir_path(fdir, sizeof fdir, dir, "figures", e))
         return DF_EINPUT;
-    if (!outdir_exists(path))
-        return DF_OK;
-    if (outdir_path(fdir, sizeof fdir, dir, "figures", e))
-        return DF_EINPUT;
-    mkdir(fdir, 0777);
     char key[128];
     fige_key(dir, key, sizeof key);
+    if (!outdir_exists(path)) /* not finished: the column figures of its finished members, if polygons made them */
+        return fige_columns(dir, fdir, key, made, e);
+    mkdir(fdir, 0777);
     fige_row *d = NULL, *m = NULL, *fit = NULL;
     size_t nd = 0, nm = 0, nfit = 0;
     int rc = fige_read(path, "t_h", "z_cm", "mean_broken", "sem_broken", &d, &nd, e);

@@ -133,7 +133,7 @@ out:
     return rc;
 }
 
-int ens_columns_write(const char *dir, const ens_spec *sp, df_error *e)
+int ens_columns_write(const char *dir, const ens_spec *sp, const unsigned char *use, df_error *e)
 {
     const int ns = sp->n_seeds;
     int rc = DF_OK, **Zs = calloc((size_t)ns, sizeof *Zs);
@@ -148,38 +148,48 @@ int ens_columns_write(const char *dir, const ens_spec *sp, df_error *e)
         rc = e ? e->code : DF_EIO;
         goto out;
     }
+    int n_used = 0, n_all = ens_n_members(sp);
+    for (int i = 0; i < n_all; i++)
+        n_used += !use || use[i];
     fprintf(f, "# column statistics of %d seeds per value of %s, from the members' polygons.tsv (planar network,\n"
                "# interior cells) and front.tsv; mean and standard error over the members with cells at Z\n"
                "# (n_members; t_front/v_front: over the members whose front passed z; sqrtA_v = sqrt(area) x v_front)\n",
             ns, sp->sweep_key[0] ? sp->sweep_key : "none");
+    if (n_used < n_all)
+        fprintf(f, "# partial: %d of the %d members (the finished ones; dryfrac polygons --finished)\n", n_used, n_all);
     fprintf(f, "sweep_value\tZ\tz_cm\tn_members");
     for (int k = 0; k < N_OUT; k++)
         fprintf(f, "\t%s_mean\t%s_sem", OUT_NAME[k], OUT_NAME[k]);
     fprintf(f, "\n");
     for (int kv = 0; kv < sp->n_sweep && !rc; kv++) {
+        int first = -1; /* the first member used of this sweep value: the planes of reference */
         for (int s = 0; s < ns && !rc; s++) {
             df_params p;
             char sub[512], mdir[4096];
+            nrow[s] = 0;
+            if (use && !use[kv * ns + s])
+                continue;
             if ((rc = ens_member(sp, kv * ns + s, &p, sub, sizeof sub, e)) ||
                 (rc = outdir_path(mdir, sizeof mdir, dir, sub, e)))
                 break;
-            nrow[s] = 0;
             if ((rc = read_member(mdir, &Zs[s], &zs[s], &vals[s], &nrow[s], e)))
                 break;
-            if (s && (nrow[s] != nrow[0] || memcmp(Zs[s], Zs[0], nrow[0] * sizeof **Zs)))
+            if (first < 0)
+                first = s;
+            else if (nrow[s] != nrow[first] || memcmp(Zs[s], Zs[first], nrow[first] * sizeof **Zs))
                 rc = df_error_set(e, DF_EINPUT, "%s/polygons.tsv: other planes than the first seed's: run dryfrac polygons "
                                   "with the same options on every member", mdir);
         }
         const char *val = sp->sweep_key[0] ? sp->sweep_values[kv] : "none";
-        for (size_t r = 0; r < (rc ? 0 : nrow[0]); r++) {
+        for (size_t r = 0; r < (rc || first < 0 ? 0 : nrow[first]); r++) {
             int nm = 0;
             for (int s = 0; s < ns; s++)
-                nm += vals[s][r * N_OUT] > 0;
-            fprintf(f, "%s\t%d\t%.17g\t%d", val, Zs[0][r], zs[0][r], nm);
+                nm += nrow[s] && vals[s][r * N_OUT] > 0;
+            fprintf(f, "%s\t%d\t%.17g\t%d", val, Zs[first][r], zs[first][r], nm);
             for (int k = 0; k < N_OUT; k++) {
                 int m = 0;
                 for (int s = 0; s < ns; s++)
-                    if (isfinite(vals[s][r * N_OUT + k]))
+                    if (nrow[s] && isfinite(vals[s][r * N_OUT + k]))
                         x[m++] = vals[s][r * N_OUT + k];
                 double mean = NAN, sem = NAN;
                 if (m)
