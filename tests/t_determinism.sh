@@ -36,7 +36,7 @@ same_out() {
                     h5dump -g /$grp "$f" | tail -n +2; done > "$T/a"
                 for grp in state water lattice cursors counters arrays; do
                     h5dump -g /$grp "$g" | tail -n +2; done > "$T/b"
-            else cp /dev/null "$T/a"; cp /dev/null "$T/b"; fi ;;
+            else die "h5dump not installed (setup.sh installs hdf5-tools): checkpoints not compared"; : > "$T/a"; : > "$T/b"; fi ;;
         *) cp "$f" "$T/a"; cp "$g" "$T/b" ;;
         esac
         cmp -s "$T/a" "$T/b" || { die "$1 vs $2: $n differs"; diff "$T/a" "$T/b" | head -4; }

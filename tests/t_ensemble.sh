@@ -121,7 +121,8 @@ d="$T/res"
 DRYFRAC_SLOW_AFTER_H=4 $DRYFRAC ensemble $P $E -o "$d" > "$T/res.out" 2>&1 & pid=$!
 i=0; m3="$d/water.d_g=0.050/seed=1/depth_stats.tsv"
 while [ "$(cat "$m3" 2>/dev/null | wc -l)" -le 60 ] && [ $i -lt 4000 ]; do sleep 0.01; i=$((i+1)); done
-kill -TERM $pid; wait $pid
+kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 6 ] || die "interrupted ensemble (resume DIR case): exit $rc, expected 6"
 $DRYFRAC resume "$d" > "$T/res2.out" 2>&1 || { cat "$T/res2.out"; die "resume of the ensemble dir failed"; }
 same_tree "$T/serial" "$d" "interrupted + resume DIR vs serial"
 

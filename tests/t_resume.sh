@@ -32,7 +32,7 @@ same_run() {
             if [ "${CKPT_DATA_ONLY:-0}" = 1 ]; then # params_ini records run.threads: compare the state
                 for g in state water lattice cursors counters arrays; do h5dump -g /$g "$f" | tail -n +2; done > "$T/x.a"
                 for g in state water lattice cursors counters arrays; do h5dump -g /$g "$b/$n" | tail -n +2; done > "$T/x.b"
-                cmp -s "$T/x.a" "$T/x.b" || die "$what: $n state differs"
+                [ -s "$T/x.a" ] && cmp -s "$T/x.a" "$T/x.b" || die "$what: $n state differs (or h5dump gave nothing)"
             else cmp -s "$f" "$b/$n" || die "$what: $n differs"; fi ;;
         *) cmp -s "$f" "$b/$n" || die "$what: $n differs" ;;
         esac
@@ -145,7 +145,8 @@ fi
 # 4. a chain: SIGTERM, resume with 2 threads, SIGTERM again, resume
 d="$T/chain"
 $DRYFRAC run $P -o "$d" 2>"$d.err" & pid=$!
-wait_lines "$d" 60; kill -TERM $pid; wait $pid
+wait_lines "$d" 60; kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 6 ] || die "chain: first leg exit $rc, expected 6 (interrupted)"
 sed -i 's/^threads = 1/threads = 2/' "$d/params.ini"
 $DRYFRAC resume "$d" 2>>"$d.err" & pid=$!
 sleep 0.1; wait_lines "$d" 200; kill -TERM $pid; wait $pid; rc=$?

@@ -85,6 +85,8 @@ m = meshio.read(sys.argv[1])
 assert m.points.shape == (8 * 8 * 9, 3), m.points.shape
 assert m.cell_data['broken'][0].sum() > 0
 PY
+else
+    bad "meshio not importable by $PY (setup.sh installs python3-meshio): VTK snapshot not read back"
 fi
 
 "$D" polygons "$T/a" > "$T/log" 2>&1 &&

@@ -1,8 +1,7 @@
 /* test_relax.c — equilibrium solver (eqnEne minimised, eq. 3 forces -> 0):
  * free shrinkage under uniform theta, fast method vs plain PR-CG, box solves (nonlinear
- * CG and the window Newton-CG: the same box equilibrium),
- * fragments and floppy nodes, symmetries, thread invariance. */
-#include <omp.h>
+ * CG and the window Newton-CG: the same box equilibrium). Fragments, floppy nodes,
+ * symmetries and thread invariance: test_relax_physics.c. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -71,8 +70,7 @@ int main(void)
     }
 
     /* box solve, nonlinear CG and the window Newton-CG (boxnewton.c): nodes outside
-     * stay fixed, the box residual converges, both reach the same box equilibrium,
-     * and the Newton-CG's zero-padded direction is zero again afterwards */
+     * stay fixed, the box residual converges, both reach the same box equilibrium */
     double *xbox[2] = {NULL, NULL};
     for (int m = 0; m < 2; m++) {
         lattice *L = fixture_lattice(10, 10, 10);

@@ -112,13 +112,10 @@ int main(void)
             for (int Y = 0; Y <= N; Y++)
                 for (int X = 0; X <= N; X++) {
                     const double *a = x + 3 * lattice_node(L, X, Y, Z);
-                    const double *b = x + 3 * lattice_node(L, Y, X, Z);     /* swap */
-                    const double *m = x + 3 * lattice_node(L, N - X, Y, Z); /* mirror */
+                    const double *b = x + 3 * lattice_node(L, Y, X, Z); /* swap */
                     ds = fmax(ds, fmax(fabs(a[0] - b[1]), fmax(fabs(a[1] - b[0]), fabs(a[2] - b[2]))));
-                    dm = fmax(dm, fmax(fabs(a[0] - N - (N - m[0]) + N), fmax(fabs(a[1] - m[1]), fabs(a[2] - m[2]))));
                 }
         /* mirror about the block centre: x(X) - N/2 = -(x(N-X) - N/2) */
-        dm = 0;
         double cx = 0;
         for (int Y = 0; Y <= N; Y++)
             cx += x[3 * lattice_node(L, 0, Y, 0)] + x[3 * lattice_node(L, N, Y, 0)];
@@ -212,14 +209,14 @@ int main(void)
         for (int t = 0; t < 2; t++) {
             omp_set_num_threads(t + 1);
             lattice_reset_positions(L);
-            solve(L, RELAX_METHOD_FAST, 1e-9, &st);
+            CHECK(solve(L, RELAX_METHOD_FAST, 1e-9, &st) == DF_OK, "FAST solve on %d thread(s)", t + 1);
             memcpy(xs[t], lattice_positions_const(L), sizeof(double) * n3);
         }
         CHECK(!memcmp(xs[0], xs[1], sizeof(double) * n3), "FAST solve bit-identical with 1 and 2 threads");
         for (int t = 0; t < 2; t++) {
             omp_set_num_threads(t + 1);
             lattice_reset_positions(L);
-            solve(L, RELAX_METHOD_CG, 1e-9, &st);
+            CHECK(solve(L, RELAX_METHOD_CG, 1e-9, &st) == DF_OK, "CG solve on %d thread(s)", t + 1);
             memcpy(xs[t], lattice_positions_const(L), sizeof(double) * n3);
         }
         CHECK(!memcmp(xs[0], xs[1], sizeof(double) * n3), "CG solve bit-identical with 1 and 2 threads");
@@ -228,10 +225,10 @@ int main(void)
         /* one solver across breaks (incremental preconditioner) vs a fresh solver */
         relax_solver *sv;
         df_error e;
-        relax_create(L, &sv, &e);
+        CHECK(relax_create(L, &sv, &e) == DF_OK, "relax_create");
         relax_options o = {RELAX_METHOD_FAST, STOP_FORCE, 1e-9, 1e-4, 100000, 0, NULL};
         lattice_reset_positions(L);
-        relax_solve(sv, &o, &st, &e);
+        CHECK(relax_solve(sv, &o, &st, &e) == DF_OK, "solve before the breaks");
         for (int b = 0; b < 3; b++) {
             size_t sid = lattice_spring_id(L, 3 + b, 4, 1, 5);
             lattice_break(L, sid);
@@ -239,12 +236,12 @@ int main(void)
         }
         double *x0 = malloc(sizeof(double) * n3);
         memcpy(x0, lattice_positions_const(L), sizeof(double) * n3);
-        relax_solve(sv, &o, &st, &e);
+        CHECK(relax_solve(sv, &o, &st, &e) == DF_OK, "solve after the breaks, reused solver");
         memcpy(xs[0], lattice_positions_const(L), sizeof(double) * n3);
         relax_free(sv);
         memcpy(lattice_positions(L), x0, sizeof(double) * n3);
-        relax_create(L, &sv, &e);
-        relax_solve(sv, &o, &st, &e);
+        CHECK(relax_create(L, &sv, &e) == DF_OK, "relax_create (fresh)");
+        CHECK(relax_solve(sv, &o, &st, &e) == DF_OK, "solve after the breaks, fresh solver");
         memcpy(xs[1], lattice_positions_const(L), sizeof(double) * n3);
         relax_free(sv);
         CHECK(!memcmp(xs[0], xs[1], sizeof(double) * n3),

@@ -180,7 +180,7 @@ int main(void)
     CHECK(same_file(at(base, "a/water_mass.tsv"), at(base, "b/water_mass.tsv")),
           "water_mass.tsv identical with and without cracks");
 
-    /* determinism: the same run again, and in the exact path; compare */
+    /* determinism: the same run again; the same outputs, bit for bit */
     struct sim *c = start(&p, at(base, "c"));
     CHECK(sim_run(c, &e) == DF_OK, "%s", e.msg);
     CHECK(sim_finish(c, &e) == DF_OK, "%s", e.msg);

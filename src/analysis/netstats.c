@@ -65,7 +65,7 @@ void net_section_stats(const net_section *s, net_stats *st)
 
 int net_read_run(const char *ini_path, df_params *p, net_boundary *bxy, df_error *e)
 {
-    static const char *KEYS[] = {"lattice.N_x", "lattice.N_y", "lattice.N_z", "lattice.L_x",
+    static const char *const KEYS[] = {"lattice.N_x", "lattice.N_y", "lattice.N_z", "lattice.L_x",
                                  "lattice.L_y", "lattice.L_z", "time.t_end_h"};
     params_default(p);
     *bxy = NET_FREE;

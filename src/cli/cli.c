@@ -16,9 +16,10 @@ void cli_usage(FILE *f)
             "  dryfrac water    [-c FILE] [-s SECTION.KEY=VALUE]... -o DIR [--sweep KEY=V1,V2,...] [--force]\n"
             "  dryfrac relax    [-c FILE] [-s KEY=VALUE]... --theta FILE -o DIR [--force]\n"
             "  dryfrac run      [-c FILE] [-s KEY=VALUE]... -o DIR [--sweep KEY=V1,...] [--force]\n"
-            "  dryfrac resume   DIR [--until H] [--relax fast|exact|certified]\n"
+            "  dryfrac resume   DIR [--until H] [--relax fast|exact|certified] [--jobs N]\n"
             "  dryfrac figures  DIR\n"
             "  dryfrac polygons DIR [--t-h T] [--z LIST] [-o OUT] [--min-nodes M] [--half-thickness H]\n"
+            "                   [--close-gaps G] [--finished]\n"
             "                   (cross-section cells and crack networks; DIR an ensemble: every member,\n"
             "                   then its column statistics; dryfrac polygons --help)\n"
             "  dryfrac ensemble [-c FILE] [-s KEY=VALUE]... --seeds 1-7 [--sweep KEY=V1,...] [--jobs N] -o DIR\n"
@@ -35,7 +36,7 @@ void cli_usage(FILE *f)
             "  --sweep K=V,.. one sub-directory DIR/K=V per value\n"
             "  --theta FILE   relax: theta_L per layer, TSV with header 'Z theta_L'\n"
             "  --seeds A-B    ensemble: seeds A..B (or a comma list)\n"
-            "  --jobs N       ensemble without MPI: N members at a time\n"
+            "  --jobs N       ensemble (and resume of an ensemble) without MPI: N members at a time\n"
             "  --until H      resume: continue only to simulated time H [h], then checkpoint and exit 0\n"
             "                 (the run stays resumable; for batch slots and benchmarks)\n"
             "  --relax MODE   resume: continue in another elastic.relax mode (otherwise refused); params.ini\n"
@@ -44,7 +45,8 @@ void cli_usage(FILE *f)
             DF_VERSION);
     params_print_help(f);
     fprintf(f, "\nexit status: 0 success, 1 compare: the ensembles differ, 2 bad input (nothing written),\n"
-               "3 I/O error, 4 numerical failure, 6 interrupted (checkpoint written; continue with dryfrac resume DIR)\n");
+               "3 I/O error, 4 numerical failure, 5 out of memory, 6 interrupted (checkpoint written; continue with\n"
+               "dryfrac resume DIR)\n");
 }
 
 int cli_report(const df_error *e)

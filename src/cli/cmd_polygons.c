@@ -94,7 +94,7 @@ static int map_plane(const poly_plane *pl, int n)
 static int write_tables(const char *out, const df_params *p, double t_max, const poly_plane *pl, int n, df_error *e)
 {
     const double a0 = p->lattice.L_x / p->lattice.N_x, a0z = p->lattice.L_z / p->lattice.N_z, cell = a0 * a0;
-    static const char *NAME[6] = {"polygons.tsv", "polygon_sides.tsv", "cells.tsv", "junctions.tsv", "network_hist.tsv",
+    static const char *const NAME[6] = {"polygons.tsv", "polygon_sides.tsv", "cells.tsv", "junctions.tsv", "network_hist.tsv",
                                   "polygon_map.tsv"};
     FILE *f[6] = {0};
     int rc = DF_OK;
@@ -219,7 +219,7 @@ static int polygons_one(const char *dir, const char *out, const poly_cli *c, int
                             p.lattice.N_x, p.lattice.N_y, path);
     if (p.lattice.N_z + 1 > POLY_MAX_Z)
         return df_error_set(e, DF_EINPUT, "polygons: N_z = %d: at most %d planes", p.lattice.N_z, POLY_MAX_Z - 1);
-    static unsigned char want[POLY_MAX_Z];
+    unsigned char want[POLY_MAX_Z];
     memset(want, !c->zlist, sizeof want);
     if (c->zlist && parse_z(c->zlist, &p, want, e))
         return e->code;

@@ -2,7 +2,9 @@
  * simulations: it only sets a flag, which the time loop and the ensemble
  * driver poll between steps and after each break of a cascade (then checkpoint and exit 6). A signal handler can
  * only reach file-scope state, hence the single static flag here. */
+#include <errno.h>
 #include <signal.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "cli.h"
@@ -21,7 +23,8 @@ volatile sig_atomic_t *cli_install_stop_handler(void)
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    if (sigaction(SIGINT, &sa, NULL) || sigaction(SIGTERM, &sa, NULL))
+        fprintf(stderr, "dryfrac: warning: SIGINT/SIGTERM not caught (%s): a stop will not write a checkpoint\n",
+                strerror(errno));
     return &stop_flag;
 }

@@ -228,8 +228,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
                    "set xlabel 'depth z [cm]'\nset ylabel 'mean cell area [cm^2]'\n"
                    "set title 'Column cross-sections: mean cell area (interior cells; mean ± s.e. over seeds%s)'\nplot ", part);
         fige_plot_values(f, key, vals, nv, "col_area.dat", "yerrorlines pt 7 ps 0.6");
-        fclose(f);
-        if (!(rc = fig_run_gnuplot(fdir, "columns_area", e)))
+        rc = outdir_close(f, "columns_area.gp", e);
+        if (!rc && !(rc = fig_run_gnuplot(fdir, "columns_area", e)))
             (*made)++;
     }
     if (!rc && !(f = outdir_open(fdir, "columns_shape.gp", "w", e)))
@@ -248,8 +248,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
             fige_plot_values(f, key, vals, nv, DAT[mk[q]], "yerrorlines pt 7 ps 0.5");
         }
         fprintf(f, "unset multiplot\n");
-        fclose(f);
-        if (!(rc = fig_run_gnuplot(fdir, "columns_shape", e)))
+        rc = outdir_close(f, "columns_shape.gp", e);
+        if (!rc && !(rc = fig_run_gnuplot(fdir, "columns_shape", e)))
             (*made)++;
     }
     if (!rc && !(f = outdir_open(fdir, "columns_front.gp", "w", e)))
@@ -265,8 +265,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
                    "set title 'sqrt(A) x front speed against depth'\nplot ");
         fige_plot_values(f, key, vals, nv, "col_av.dat", "yerrorlines pt 7 ps 0.6");
         fprintf(f, "unset multiplot\n");
-        fclose(f);
-        if (!(rc = fig_run_gnuplot(fdir, "columns_front", e)))
+        rc = outdir_close(f, "columns_front.gp", e);
+        if (!rc && !(rc = fig_run_gnuplot(fdir, "columns_front", e)))
             (*made)++;
     }
     for (int k = 0; k < M_N; k++)
@@ -345,8 +345,7 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
         fprintf(f, "\n");
     }
     fprintf(f, "unset multiplot\n");
-    fclose(f);
-    if ((rc = fig_run_gnuplot(fdir, "crack_t", e)))
+    if ((rc = outdir_close(f, "crack_t.gp", e)) || (rc = fig_run_gnuplot(fdir, "crack_t", e)))
         goto out;
     (*made)++;
 
@@ -392,8 +391,7 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
                     fitlo[k], fithi[k], fitA[k], fit[k].mean, k + 1, fit[k].mean, fit[k].sem);
     }
     fprintf(f, "\n");
-    fclose(f);
-    if ((rc = fig_run_gnuplot(fdir, "crack_d", e)))
+    if ((rc = outdir_close(f, "crack_d.gp", e)) || (rc = fig_run_gnuplot(fdir, "crack_d", e)))
         goto out;
     (*made)++;
 
@@ -430,8 +428,7 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
                    "set title 'local exponent of Fig. crack\\_d (mean ± s.e. over seeds; constant = power law)'\nplot ",
                 times[nt - 1]);
         fige_plot_values(f, key, vals, nv, "ensemble_slope.dat", "yerrorlines pt 7 ps 0.6");
-        fclose(f);
-        if ((rc = fig_run_gnuplot(fdir, "crack_slope", e)))
+        if ((rc = outdir_close(f, "crack_slope.gp", e)) || (rc = fig_run_gnuplot(fdir, "crack_slope", e)))
             goto out;
         (*made)++;
     }
@@ -461,8 +458,7 @@ int fig_ensemble(const char *dir, int *made, df_error *e)
         fprintf(f, "set output 'ensemble_water_s.png'\nset xlabel 't [h]'\nset ylabel 'normalised water mass'\n"
                    "set title 'Fig. water\\_s (ensemble mean ± s.e.; the water field ignores cracks)'\nplot ");
         fige_plot_values(f, key, vals, nv, "ensemble_mass.dat", "yerrorlines pt 0");
-        fclose(f);
-        if ((rc = fig_run_gnuplot(fdir, "ensemble_water_s", e)))
+        if ((rc = outdir_close(f, "ensemble_water_s.gp", e)) || (rc = fig_run_gnuplot(fdir, "ensemble_water_s", e)))
             goto out;
         (*made)++;
     }

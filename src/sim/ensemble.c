@@ -474,8 +474,8 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
         }
         if (interrupted && running == 0 && stopped >= size - 1)
             break;
-        if (!progress)
-            sleep_ms(2);
+        if (!progress) /* MPI ranks are polled; forked members alone need no quick poll (~1 % of a core at 2 ms) */
+            sleep_ms(size > 1 ? 2 : 50);
     }
     free(pids);
     free(pidx);
@@ -485,9 +485,10 @@ int ens_execute(const char *dir, const ens_spec *sp, int jobs, int rank, int siz
                      "'dryfrac resume %s' or the same command",
                      finished, n, dir);
     } else if (first_rc && e && first_idx >= 0) {
-        char sub[2048];
+        char sub[2048] = "";
         df_params p;
-        ens_member(sp, first_idx, &p, sub, sizeof sub, NULL);
+        if (ens_member(sp, first_idx, &p, sub, sizeof sub, NULL))
+            snprintf(sub, sizeof sub, "%d", first_idx + 1);
         df_error_set(e, first_rc, "ensemble member %s failed with status %d (see its message above)", sub, first_rc);
     } else if (first_rc && quit_rank) {
         df_error_set(e, first_rc, "an MPI rank could not take part in the ensemble (see its message above)");

@@ -577,7 +577,8 @@ int sim_run_close(struct sim *s, df_error *e)
     } else if (!rc)
         rc = write_run_stats(s, SIM_STATS_SO_FAR, e); /* a --until leg ended */
     else if (rc == DF_EINTR)
-        sim_flush(s, NULL);
+        sim_flush(s, NULL); /* best effort: a resume truncates the outputs to the checkpoint's
+                             * cursors, so rows this flush may lose are rewritten anyway */
     return rc;
 }
 
