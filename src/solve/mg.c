@@ -382,6 +382,16 @@ static void scatter_spring(mg_hier *h, const struct lattice *L, size_t slot, flo
     scatter_spring_rows(h, (int)(slot / L->n), p, sign, -1);
 }
 
+/* y += w x on one 3x3 block. Its own function with restrict: the compiler may then
+ * keep the block in vector registers (each entry's product and sum as before, the
+ * same bits), where the gather's pointers into Ac and Bloc made it reload and store
+ * every entry (half of a periodic rebuild's time, perf 2026-12-21). */
+static inline void axpy_block(double *restrict y, double w, const double *restrict x)
+{
+    for (int e = 0; e < BS; e++)
+        y[e] += w * x[e];
+}
+
 /* Row I of level l >= 1 from level l-1 (gather; fixed order). */
 static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, double *Ac)
 {
@@ -401,26 +411,19 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
         return;
     }
     mg_level *F = &h->lv[l - 1], *C = &h->lv[l];
+    /* the transfer's tables (axis_table): the fine neighbourhood of P per axis
+     * (2P-1..2P+1 clipped, wrapped where the transfer wraps) with its weights, and the
+     * coarse supports of a fine index with theirs: the values w1a gives, looked up */
+    const axis_tab *T = h->tab[l - 1];
     int P[3];
     lvxyz(C, I, P);
     memset(Ac, 0, sizeof(double) * NB * BS);
-    /* the fine neighbourhood of P per axis: 2P-1..2P+1 clipped, wrapped where the
-     * transfer wraps */
-    int nf[3], fl[3][3];
-    for (int c = 0; c < 3; c++) {
-        nf[c] = 0;
-        for (int f = F->cz[c] ? 2 * P[c] - 1 : P[c]; f <= (F->cz[c] ? 2 * P[c] + 1 : P[c]); f++) {
-            int q = F->pw[c] ? lv_step(F, c, f, 0) : f;
-            if (q >= 0 && q <= F->s[c] - 1)
-                fl[c][nf[c]++] = q;
-        }
-    }
     double Bloc[NB][BS];
-    for (int az = 0; az < nf[2]; az++)
-        for (int ay = 0; ay < nf[1]; ay++)
-            for (int ax = 0; ax < nf[0]; ax++) {
-                const int fx = fl[0][ax], fy = fl[1][ay], fz = fl[2][az];
-                double wi = w1a(F, 0, fx, P[0]) * w1a(F, 1, fy, P[1]) * w1a(F, 2, fz, P[2]);
+    for (int az = 0; az < T[2].nn[P[2]]; az++)
+        for (int ay = 0; ay < T[1].nn[P[1]]; ay++)
+            for (int ax = 0; ax < T[0].nn[P[0]]; ax++) {
+                const int fx = T[0].ni[P[0]][ax], fy = T[1].ni[P[1]][ay], fz = T[2].ni[P[2]][az];
+                double wi = T[0].nw[P[0]][ax] * T[1].nw[P[1]][ay] * T[2].nw[P[2]][az];
                 if (wi == 0.0)
                     continue;
                 const double *B = &Bloc[0][0];
@@ -441,18 +444,20 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
                     if (j[0] < 0 || j[1] < 0 || j[2] < 0)
                         continue;
                     const double *Bo = B + o * BS;
-                    int sx_[2], sy_[2], sz_[2];
-                    int nx = supp1a(F, 0, j[0], sx_), ny = supp1a(F, 1, j[1], sy_), nz = supp1a(F, 2, j[2], sz_);
+                    const int nx = T[0].ns[j[0]], ny = T[1].ns[j[1]], nz = T[2].ns[j[2]];
+                    int ox[2], oy[2], oz[2]; /* offset_index's terms of the coarse supports */
+                    for (int k = 0; k < nx; k++)
+                        ox[k] = lv_off(C, 0, T[0].si[j[0]][k], P[0]) + 1;
+                    for (int k = 0; k < ny; k++)
+                        oy[k] = 3 * (lv_off(C, 1, T[1].si[j[1]][k], P[1]) + 1);
+                    for (int k = 0; k < nz; k++)
+                        oz[k] = 9 * (lv_off(C, 2, T[2].si[j[2]][k], P[2]) + 1);
                     for (int a = 0; a < nz; a++)
                         for (int b = 0; b < ny; b++)
                             for (int cc = 0; cc < nx; cc++) {
-                                double w = wi * w1a(F, 0, j[0], sx_[cc]) * w1a(F, 1, j[1], sy_[b]) *
-                                           w1a(F, 2, j[2], sz_[a]);
-                                int oc = offset_index(lv_off(C, 0, sx_[cc], P[0]), lv_off(C, 1, sy_[b], P[1]),
-                                                      lv_off(C, 2, sz_[a], P[2]));
-                                double *Ao = Ac + oc * BS;
-                                for (int e = 0; e < BS; e++)
-                                    Ao[e] += w * Bo[e];
+                                /* (((wi wx) wy) wz): the product in the order of w1a's terms before */
+                                double w = wi * T[0].sw[j[0]][cc] * T[1].sw[j[1]][b] * T[2].sw[j[2]][a];
+                                axpy_block(Ac + (ox[cc] + oy[b] + oz[a]) * BS, w, Bo);
                             }
                 }
             }
