@@ -97,6 +97,12 @@ struct mg_hier {
                    * point (MG_FIX): sums exact, so the same in any order or grouping of
                    * updates, and the hierarchy a function of (xg, restg, broken set) */
     double *xg, *restg; /* geometry mode: the positions and rest lengths G was built at */
+    /* periodic full builds: the fine rows of three fine planes (plane fz in slot fz % 3),
+     * so that level 1 computes each fine row once, not once per coarse row that gathers
+     * it (27/8 times); fc_on only inside full_build's level-1 pass */
+    double *fc_B;
+    uint32_t *fc_mask;
+    int fc_z[3], fc_on;
 };
 
 /* Per-axis transfer tables of level l (fine) -> l+1: for fine index f its coarse
@@ -417,6 +423,24 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
     const axis_tab *T = h->tab[l - 1];
     int P[3];
     lvxyz(C, I, P);
+    /* per axis, fine neighbourhood entry a and step o - 1 of the fine stencil: the
+     * coarse supports of the fine index reached, as the block offset of the coarse
+     * stencil's term (times BS) and the weight; n = 0 off a free axis's end */
+    struct {
+        int n, off[2];
+        double w[2];
+    } tx[3][3][3];
+    static const int stride[3] = {BS, 3 * BS, 9 * BS};
+    for (int c = 0; c < 3; c++)
+        for (int a = 0; a < T[c].nn[P[c]]; a++)
+            for (int o = 0; o < 3; o++) {
+                const int j = lv_step(F, c, T[c].ni[P[c]][a], o - 1);
+                tx[c][a][o].n = j < 0 ? 0 : T[c].ns[j];
+                for (int k = 0; k < tx[c][a][o].n; k++) {
+                    tx[c][a][o].off[k] = (lv_off(C, c, T[c].si[j][k], P[c]) + 1) * stride[c];
+                    tx[c][a][o].w[k] = T[c].sw[j][k];
+                }
+            }
     memset(Ac, 0, sizeof(double) * NB * BS);
     double Bloc[NB][BS];
     for (int az = 0; az < T[2].nn[P[2]]; az++)
@@ -429,35 +453,28 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
                 const double *B = &Bloc[0][0];
                 uint32_t mask = 0x7ffffff;
                 int fp[3] = {fx, fy, fz};
-                if (l == 1)
+                if (l == 1 && h->fc_on) { /* the same row fine_row gives, computed once */
+                    const size_t k = (size_t)(fz % 3) * ((size_t)F->s[0] * F->s[1]) + (size_t)fx + (size_t)F->s[0] * fy;
+                    B = h->fc_B + k * NB * BS;
+                    mask = h->fc_mask[k];
+                } else if (l == 1)
                     mask = fine_row(h, L, fp, 0, Bloc);
                 else {
                     const float *Bf = F->row[lvnode(F, fx, fy, fz)];
                     for (int q = 0; q < NB * BS; q++)
                         (&Bloc[0][0])[q] = Bf[q];
                 }
-                for (int o = 0; o < NB; o++) {
-                    if (!((mask >> o) & 1u))
-                        continue;
-                    int j[3] = {lv_step(F, 0, fx, o % 3 - 1), lv_step(F, 1, fy, (o / 3) % 3 - 1),
-                                lv_step(F, 2, fz, o / 9 - 1)};
-                    if (j[0] < 0 || j[1] < 0 || j[2] < 0)
-                        continue;
+                for (uint32_t m = mask; m; m &= m - 1) { /* the stencil's offsets o, ascending */
+                    const int o = __builtin_ctz(m);
                     const double *Bo = B + o * BS;
-                    const int nx = T[0].ns[j[0]], ny = T[1].ns[j[1]], nz = T[2].ns[j[2]];
-                    int ox[2], oy[2], oz[2]; /* offset_index's terms of the coarse supports */
-                    for (int k = 0; k < nx; k++)
-                        ox[k] = lv_off(C, 0, T[0].si[j[0]][k], P[0]) + 1;
-                    for (int k = 0; k < ny; k++)
-                        oy[k] = 3 * (lv_off(C, 1, T[1].si[j[1]][k], P[1]) + 1);
-                    for (int k = 0; k < nz; k++)
-                        oz[k] = 9 * (lv_off(C, 2, T[2].si[j[2]][k], P[2]) + 1);
-                    for (int a = 0; a < nz; a++)
-                        for (int b = 0; b < ny; b++)
-                            for (int cc = 0; cc < nx; cc++) {
+                    const __typeof__(tx[0][0][0]) *X = &tx[0][ax][o % 3], *Y = &tx[1][ay][(o / 3) % 3],
+                                                  *Zt = &tx[2][az][o / 9];
+                    for (int a = 0; a < Zt->n; a++)
+                        for (int b = 0; b < Y->n; b++)
+                            for (int cc = 0; cc < X->n; cc++) {
                                 /* (((wi wx) wy) wz): the product in the order of w1a's terms before */
-                                double w = wi * T[0].sw[j[0]][cc] * T[1].sw[j[1]][b] * T[2].sw[j[2]][a];
-                                axpy_block(Ac + (ox[cc] + oy[b] + oz[a]) * BS, w, Bo);
+                                double w = wi * X->w[cc] * Y->w[b] * Zt->w[a];
+                                axpy_block(Ac + X->off[cc] + Y->off[b] + Zt->off[a], w, Bo);
                             }
                 }
             }
@@ -768,6 +785,8 @@ void mg_free(mg_hier *h)
     free(h->restg);
     bigmem_free(h->M1);
     bigmem_free(h->M2);
+    bigmem_free(h->fc_B);
+    free(h->fc_mask);
     free(h->C);
     free(h->Q);
     free(h->cb);
@@ -889,6 +908,70 @@ static void geo_residual(const mg_hier *h, const struct lattice *L, const float 
     lattice_block_residual(L, h->G, r, u, y);
 }
 
+/* The plane cache of periodic full builds (fc_B: 3 planes of fine rows; 58 MB at
+ * 100x100 nodes a plane); 0 when it cannot be had, and the build gathers as before. */
+static int fine_cache_alloc(mg_hier *h)
+{
+    if (h->fc_B)
+        return 1;
+    const size_t m = 3 * (size_t)h->lv[0].s[0] * h->lv[0].s[1];
+    h->fc_B = bigmem_alloc(sizeof(double) * NB * BS * m);
+    h->fc_mask = malloc(sizeof(uint32_t) * m);
+    if (!h->fc_B || !h->fc_mask) {
+        bigmem_free(h->fc_B);
+        free(h->fc_mask);
+        h->fc_B = NULL;
+        h->fc_mask = NULL;
+        return 0;
+    }
+    return 1;
+}
+
+/* Level 1 of a periodic full build, coarse plane by coarse plane: first the fine
+ * planes it reads that the cache lacks (their rows, and from each row's centre block
+ * the smoother block level0_dinv computes: the same sum in the same order), then its
+ * rows. Every row is the gather of build_row_d over the same values, so the level
+ * equals the uncached one bit for bit. */
+static void periodic_level1(mg_hier *h, const struct lattice *L)
+{
+    mg_level *F = &h->lv[0], *C = &h->lv[1];
+    const axis_tab *T = h->tab[0];
+    const size_t plane = (size_t)F->s[0] * F->s[1], cplane = (size_t)C->s[0] * C->s[1];
+    uint8_t *done = calloc((size_t)F->s[2], 1); /* fine planes whose Dinv is set */
+    h->fc_z[0] = h->fc_z[1] = h->fc_z[2] = -1;
+    for (int PZ = 0; PZ < C->s[2]; PZ++) {
+        for (int a = 0; a < T[2].nn[PZ]; a++) {
+            const int fz = T[2].ni[PZ][a], slot = fz % 3;
+            if (h->fc_z[slot] == fz)
+                continue;
+            double *Bp = h->fc_B + (size_t)slot * plane * NB * BS;
+            uint32_t *mp = h->fc_mask + (size_t)slot * plane;
+#pragma omp parallel for schedule(static)
+            for (size_t k = 0; k < plane; k++) {
+                const int p[3] = {(int)(k % F->s[0]), (int)(k / F->s[0]), fz};
+                double(*B)[BS] = (double(*)[BS])(Bp + k * NB * BS);
+                mp[k] = fine_row(h, L, p, 0, B);
+                if (!done || !done[fz])
+                    make_dinv(h, &B[0][0], h->kscale, F->Dinv + BS * (k + (size_t)fz * plane));
+            }
+            if (done)
+                done[fz] = 1;
+            h->fc_z[slot] = fz;
+        }
+        h->fc_on = 1;
+#pragma omp parallel for schedule(dynamic, 64)
+        for (size_t k = 0; k < cplane; k++)
+            build_row(h, L, 1, k + (size_t)PZ * cplane);
+        h->fc_on = 0;
+    }
+    /* a fine plane no coarse plane reads (none with trilinear transfers), or no flags */
+    for (int fz = 0; fz < F->s[2]; fz++)
+        if (!done || !done[fz])
+            for (size_t k = 0; k < plane; k++)
+                level0_dinv(h, L, k + (size_t)fz * plane, 0);
+    free(done);
+}
+
 static int full_build(mg_hier *h, const struct lattice *L)
 {
     mg_level *v0 = &h->lv[0];
@@ -926,11 +1009,19 @@ static int full_build(mg_hier *h, const struct lattice *L)
                     }
             }
     }
+    const int cached = L->periodic && h->nlev > 1 && fine_cache_alloc(h);
+    if (!cached) {
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < v0->n; i++)
-        level0_dinv(h, L, i, 0);
+        for (size_t i = 0; i < v0->n; i++)
+            level0_dinv(h, L, i, 0);
+    }
     for (int l = 1; l < h->nlev; l++) {
         mg_level *v = &h->lv[l];
+        if (l == 1 && cached) {
+            periodic_level1(h, L);
+            h->rows_rebuilt += (long)v->n;
+            continue;
+        }
 #pragma omp parallel for schedule(dynamic, 64)
         for (size_t I = 0; I < v->n; I++) {
             build_row(h, L, l, I);
