@@ -1031,6 +1031,12 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
                     if (Z < lo[2] || Z > hi[2])
                         continue;
                     const float *g = G + (LAT_HB * (size_t)d) * n;
+                    /* directions without an x step: consecutive rows off the y seam are one
+                     * contiguous run of one offset, done as one blk_plane (the same operations
+                     * in the same order as row by row); p_len > 0: such a run pending */
+                    const int merge = LAT_DIR[d][0] == 0;
+                    size_t p_i0 = 0;
+                    long p_len = 0, p_off = 0;
                     for (int Y = lo[1]; Y <= hi[1]; Y++) {
                         lat_seg sg[2];
                         const int ns = lat_st_row_segs(&L->st, d, Y, Z, lo[0], hi[0], sg);
@@ -1038,6 +1044,19 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
                             const size_t i0 = lattice_node(L, sg[k].x0, Y, Z);
                             const int m = sg[k].x1 - sg[k].x0 + 1;
                             const long off = sg[k].off;
+                            const int run = merge && !(sg[k].w[0] | sg[k].w[1]) && (off >= BLK_PLANE_MIN || -off >= BLK_PLANE_MIN);
+                            if (p_len > 0 && (!run || off != p_off || i0 != p_i0 + (size_t)p_len)) {
+                                blk_plane(p_len, sgn, y + p_i0, y + n + p_i0, y + 2 * n + p_i0, u + p_i0, u + n + p_i0,
+                                          u + 2 * n + p_i0, p_off, g + p_i0, g + n + p_i0, g + 2 * n + p_i0,
+                                          g + 3 * n + p_i0, L->alive + (size_t)d * n + p_i0);
+                                p_len = 0;
+                            }
+                            if (run) {
+                                if (p_len == 0)
+                                    p_i0 = i0, p_off = off;
+                                p_len += m;
+                                continue;
+                            }
                             if (sg[k].w[0] | sg[k].w[1]) {
                                 blk_seam(L, G, sgn, d, i0, m, off, sg[k].w, u, uper, y, pgp[Z]);
                                 continue;
@@ -1045,6 +1064,10 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
                             blk_run(n, m, sgn, y + i0, u + i0, off, g + i0, L->alive + (size_t)d * n + i0);
                         }
                     }
+                    if (p_len > 0)
+                        blk_plane(p_len, sgn, y + p_i0, y + n + p_i0, y + 2 * n + p_i0, u + p_i0, u + n + p_i0,
+                                  u + 2 * n + p_i0, p_off, g + p_i0, g + n + p_i0, g + 2 * n + p_i0, g + 3 * n + p_i0,
+                                  L->alive + (size_t)d * n + p_i0);
                 }
             }
         }
