@@ -903,12 +903,21 @@ static void blk_residual_init(const lattice *L, const float *r, float *y)
     }
 }
 
+/* blk_plane on the run of n_run start nodes from node i0 (y, u, g, al at node 0;
+ * vectors by component, n apart) */
+static void blk_plane_at(size_t n, long n_run, float sgn, float *y, const float *u, long off, const float *g,
+                         const uint8_t *al, size_t i0)
+{
+    blk_plane(n_run, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0, u + 2 * n + i0, off, g + i0,
+              g + n + i0, g + 2 * n + i0, g + 3 * n + i0, al + i0);
+}
+
 /* One run of m springs inside a row (y, u, g, al at its first start node; vectors by
  * component, n apart): blk_plane where the far run does not overlap it, else blk_row. */
 static void blk_run(size_t n, int m, float sgn, float *y, const float *u, long off, const float *g, const uint8_t *al)
 {
     if (off >= m || -off >= m)
-        blk_plane(m, sgn, y, y + n, y + 2 * n, u, u + n, u + 2 * n, off, g, g + n, g + 2 * n, g + 3 * n, al);
+        blk_plane_at(n, m, sgn, y, u, off, g, al, 0);
     else
         blk_row(m, sgn, y, y + n, y + 2 * n, u, u + n, u + 2 * n, off, g, g + n, g + 2 * n, g + 3 * n, al);
 }
@@ -949,11 +958,9 @@ void lattice_block_residual(const lattice *L, const float *G, const float *r, co
                     const long off = L->off[d];
                     const int m = hi[0] - lo[0] + 1;
                     if (off >= BLK_PLANE_MIN || -off >= BLK_PLANE_MIN) { /* every direction but +X */
-                        const size_t i0 = lattice_node(L, lo[0], lo[1], Z);
                         const long n_run = (long)(hi[1] - lo[1]) * L->sx + m;
-                        const float *g = G + (LAT_HB * (size_t)d) * n + i0;
-                        blk_plane(n_run, sgn, y + i0, y + n + i0, y + 2 * n + i0, u + i0, u + n + i0, u + 2 * n + i0,
-                                  off, g, g + n, g + 2 * n, g + 3 * n, L->alive + (size_t)d * n + i0);
+                        blk_plane_at(n, n_run, sgn, y, u, off, G + (LAT_HB * (size_t)d) * n, L->alive + (size_t)d * n,
+                                     lattice_node(L, lo[0], lo[1], Z));
                         continue;
                     }
                     for (int Y = lo[1]; Y <= hi[1]; Y++) {
@@ -1046,9 +1053,7 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
                             const long off = sg[k].off;
                             const int run = merge && !(sg[k].w[0] | sg[k].w[1]) && (off >= BLK_PLANE_MIN || -off >= BLK_PLANE_MIN);
                             if (p_len > 0 && (!run || off != p_off || i0 != p_i0 + (size_t)p_len)) {
-                                blk_plane(p_len, sgn, y + p_i0, y + n + p_i0, y + 2 * n + p_i0, u + p_i0, u + n + p_i0,
-                                          u + 2 * n + p_i0, p_off, g + p_i0, g + n + p_i0, g + 2 * n + p_i0,
-                                          g + 3 * n + p_i0, L->alive + (size_t)d * n + p_i0);
+                                blk_plane_at(n, p_len, sgn, y, u, p_off, g, L->alive + (size_t)d * n, p_i0);
                                 p_len = 0;
                             }
                             if (run) {
@@ -1065,9 +1070,7 @@ static void block_residual_periodic(const lattice *L, const float *G, const floa
                         }
                     }
                     if (p_len > 0)
-                        blk_plane(p_len, sgn, y + p_i0, y + n + p_i0, y + 2 * n + p_i0, u + p_i0, u + n + p_i0,
-                                  u + 2 * n + p_i0, p_off, g + p_i0, g + n + p_i0, g + 2 * n + p_i0, g + 3 * n + p_i0,
-                                  L->alive + (size_t)d * n + p_i0);
+                        blk_plane_at(n, p_len, sgn, y, u, p_off, g, L->alive + (size_t)d * n, p_i0);
                 }
             }
         }

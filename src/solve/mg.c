@@ -426,7 +426,7 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
     /* per axis, fine neighbourhood entry a and step o - 1 of the fine stencil: the
      * coarse supports of the fine index reached, as the block offset of the coarse
      * stencil's term (times BS) and the weight; n = 0 off a free axis's end */
-    struct {
+    struct axis_supp {
         int n, off[2];
         double w[2];
     } tx[3][3][3];
@@ -467,8 +467,8 @@ static void build_row_d(mg_hier *h, const struct lattice *L, int l, size_t I, do
                 for (uint32_t m = mask; m; m &= m - 1) { /* the stencil's offsets o, ascending */
                     const int o = __builtin_ctz(m);
                     const double *Bo = B + o * BS;
-                    const __typeof__(tx[0][0][0]) *X = &tx[0][ax][o % 3], *Y = &tx[1][ay][(o / 3) % 3],
-                                                  *Zt = &tx[2][az][o / 9];
+                    const struct axis_supp *X = &tx[0][ax][o % 3], *Y = &tx[1][ay][(o / 3) % 3],
+                                           *Zt = &tx[2][az][o / 9];
                     for (int a = 0; a < Zt->n; a++)
                         for (int b = 0; b < Y->n; b++)
                             for (int cc = 0; cc < X->n; cc++) {
@@ -937,13 +937,18 @@ static void periodic_level1(mg_hier *h, const struct lattice *L)
     mg_level *F = &h->lv[0], *C = &h->lv[1];
     const axis_tab *T = h->tab[0];
     const size_t plane = (size_t)F->s[0] * F->s[1], cplane = (size_t)C->s[0] * C->s[1];
-    uint8_t *done = calloc((size_t)F->s[2], 1); /* fine planes whose Dinv is set */
+    /* planes are filled in ascending fz (z never wraps), each once: those below next
+     * have their smoother blocks */
+    int next = 0;
     h->fc_z[0] = h->fc_z[1] = h->fc_z[2] = -1;
     for (int PZ = 0; PZ < C->s[2]; PZ++) {
         for (int a = 0; a < T[2].nn[PZ]; a++) {
             const int fz = T[2].ni[PZ][a], slot = fz % 3;
             if (h->fc_z[slot] == fz)
                 continue;
+            for (; next < fz; next++) /* a plane no coarse plane reads: none with trilinear transfers */
+                for (size_t k = 0; k < plane; k++)
+                    level0_dinv(h, L, k + (size_t)next * plane, 0);
             double *Bp = h->fc_B + (size_t)slot * plane * NB * BS;
             uint32_t *mp = h->fc_mask + (size_t)slot * plane;
 #pragma omp parallel for schedule(static)
@@ -951,11 +956,9 @@ static void periodic_level1(mg_hier *h, const struct lattice *L)
                 const int p[3] = {(int)(k % F->s[0]), (int)(k / F->s[0]), fz};
                 double(*B)[BS] = (double(*)[BS])(Bp + k * NB * BS);
                 mp[k] = fine_row(h, L, p, 0, B);
-                if (!done || !done[fz])
-                    make_dinv(h, &B[0][0], h->kscale, F->Dinv + BS * (k + (size_t)fz * plane));
+                make_dinv(h, &B[0][0], h->kscale, F->Dinv + BS * (k + (size_t)fz * plane));
             }
-            if (done)
-                done[fz] = 1;
+            next = fz + 1;
             h->fc_z[slot] = fz;
         }
         h->fc_on = 1;
@@ -964,12 +967,9 @@ static void periodic_level1(mg_hier *h, const struct lattice *L)
             build_row(h, L, 1, k + (size_t)PZ * cplane);
         h->fc_on = 0;
     }
-    /* a fine plane no coarse plane reads (none with trilinear transfers), or no flags */
-    for (int fz = 0; fz < F->s[2]; fz++)
-        if (!done || !done[fz])
-            for (size_t k = 0; k < plane; k++)
-                level0_dinv(h, L, k + (size_t)fz * plane, 0);
-    free(done);
+    for (; next < F->s[2]; next++)
+        for (size_t k = 0; k < plane; k++)
+            level0_dinv(h, L, k + (size_t)next * plane, 0);
 }
 
 static int full_build(mg_hier *h, const struct lattice *L)
