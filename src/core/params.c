@@ -25,62 +25,78 @@ typedef struct key_desc {
     int range;
     const char *enums; /* "a|b" for K_ENUM: value index = position */
     const char *help;
+    /* A run's own parameters (params.ini, the checkpoint's copy: params_write writes every
+     * key) lack a key only when the build that wrote them did not know it. `absent` is the
+     * value that reproduces what such a build did; a resume must use it, not today's
+     * default, or it would silently continue an old run under a new behaviour. NULL: every
+     * checkpoint-writing build knew the key, and a run's parameters without it are refused
+     * (so a key added without one makes older runs refuse to resume, never run on under
+     * a new default; tests/t_resume_keys.sh). */
+    const char *absent;
 } key_desc;
 
 #define OFF(f) offsetof(df_params, f)
 #define POS (R_LO_OPEN | R_NO_HI)      /* > 0 */
 #define NONNEG (R_NO_HI)               /* >= 0 */
 
+/* The `absent` values, from the history of the keys added after the checkpoint format
+ * (2026-12-14): before boundary_xy every lattice had free sides; before solver the solver
+ * was Newton-Krylov; before precond the multigrid was the reference K0 one (so
+ * precond_switch_inner, read only by auto, is not read); before precond_rebuild_* the
+ * current-Hessian multigrid was rebuilt at every step start (steps 1; breaks then never
+ * triggers first); tol_decision is read only by today's fast rule, and a checkpoint from
+ * before it is refused in that mode unless --relax names one (relax_modes); progress
+ * changes no output file. */
 static const key_desc KEYS[] = {
-    {"lattice", "N_x", K_INT, OFF(lattice.N_x), 2, 1000, 0, NULL, "lattice cells along x (nodes N_x+1), integer >= 2"},
-    {"lattice", "N_y", K_INT, OFF(lattice.N_y), 2, 1000, 0, NULL, "lattice cells along y, integer >= 2"},
-    {"lattice", "N_z", K_INT, OFF(lattice.N_z), 2, 1000, 0, NULL, "lattice cells along z (depth), integer >= 2"},
-    {"lattice", "boundary_xy", K_ENUM, OFF(lattice.boundary_xy), 0, 0, 0, "free|periodic", "lateral boundaries: free (the paper's block with free sides) | periodic (x and y wrap: N_x x N_y nodes per layer, the periods L_x = N_x a0, L_y = N_y a0 relaxed with the positions, zero mean lateral stress; N_x, N_y >= 3; docs/periodic.md)"},
-    {"lattice", "L_x", K_DBL, OFF(lattice.L_x), 0, 0, POS, NULL, "system size along x [cm]; must be N_x a0 (a0 = L_z/N_z, cubic lattice); when not given it follows N_x a0"},
-    {"lattice", "L_y", K_DBL, OFF(lattice.L_y), 0, 0, POS, NULL, "system size along y [cm]; must be N_y a0; when not given it follows N_y a0"},
-    {"lattice", "L_z", K_DBL, OFF(lattice.L_z), 0, 0, POS, NULL, "system depth [cm]; sets the lattice spacing a0 = L_z/N_z"},
-    {"water", "rho_L", K_DBL, OFF(water.rho_L), 0, 0, POS, NULL, "density of liquid water rho_L [kg m^-3]"},
-    {"water", "rho_V0", K_DBL, OFF(water.rho_V0), 0, 0, POS, NULL, "saturation vapour density rho_V0 [kg m^-3]"},
-    {"water", "theta_S", K_DBL, OFF(water.theta_S), 0, 1, R_LO_OPEN | R_HI_OPEN, NULL, "saturated water content theta_S (porosity), in (0,1)"},
-    {"water", "M_w", K_DBL, OFF(water.M_w), 0, 0, POS, NULL, "molar mass of water M_w [g mol^-1]"},
-    {"water", "R", K_DBL, OFF(water.R), 0, 0, POS, NULL, "gas constant R [J mol^-1 K^-1]"},
-    {"water", "T", K_DBL, OFF(water.T), 0, 0, POS, NULL, "temperature T [K]"},
-    {"water", "D_V", K_DBL, OFF(water.D_V), 0, 0, POS, NULL, "vapour diffusion constant D_V [m^2 s^-1]"},
-    {"water", "eps_V", K_DBL, OFF(water.eps_V), 0, 0, POS, NULL, "tortuosity factor eps_V"},
-    {"water", "E_p", K_DBL, OFF(water.E_p), 0, 0, POS, NULL, "potential evaporation rate E_p [g cm^-2 h^-1]"},
-    {"water", "h_a", K_DBL, OFF(water.h_a), 0, 1, R_HI_OPEN, NULL, "atmospheric humidity h_a, in [0,1)"},
-    {"water", "d_g", K_DBL, OFF(water.d_g), 0, 0, POS, NULL, "geometric mean particle diameter d_g [mm]"},
-    {"water", "sigma_g", K_DBL, OFF(water.sigma_g), 0, 0, NONNEG, NULL, "geometric standard deviation sigma_g, >= 0"},
-    {"water", "refine", K_INT, OFF(water.refine), 1, 64, 0, NULL, "water grid refinement: 1 = the lattice nodes, k = k-times finer"},
-    {"water", "rtol", K_DBL, OFF(water.rtol), 0, 1e-2, R_LO_OPEN, NULL, "relative tolerance of the adaptive time integration"},
-    {"water", "atol", K_DBL, OFF(water.atol), 0, 0, POS, NULL, "absolute tolerance on rho_L*theta_L+rho_V*theta_G [kg m^-3]"},
-    {"water", "profile_every_h", K_DBL, OFF(water.profile_every_h), 0, 0, POS, NULL, "interval of rows in water_profiles.tsv [h]"},
-    {"elastic", "k1", K_DBL, OFF(elastic.k1), 0, 0, POS, NULL, "n.n. spring constant k1*a0 (lattice units)"},
-    {"elastic", "k2", K_DBL, OFF(elastic.k2), 0, 0, NONNEG, NULL, "n.n.n. spring constant k2*a0 (lattice units)"},
-    {"elastic", "kappa", K_DBL, OFF(elastic.kappa), 0, 0, NONNEG, NULL, "expansion coefficient kappa; kappa*theta_S < 1"},
-    {"elastic", "F_c", K_DBL, OFF(elastic.F_c), 0, 0, POS, NULL, "critical force for breaking F_c (lattice units)"},
-    {"elastic", "tol_force", K_DBL, OFF(elastic.tol_force), 0, 0, POS, NULL, "equilibrium tolerance: max node force |F| (lattice units)"},
-    {"elastic", "relax", K_ENUM, OFF(elastic.relax), 0, 0, 0, "fast|exact|certified", "decision rule of the cascade: fast (every decision on forces within tol_decision*F_c of the exact equilibrium; local windows, docs/fracture.md) | exact (global solve to tol_force after every break: the reference) | certified (the decisions an exact solve makes, up to round-off ties: the gap rule)"},
-    {"elastic", "tol_decision", K_DBL, OFF(elastic.tol_decision), 0, 0.5, R_LO_OPEN, NULL, "relax = fast: bound on the force error of the springs a decision reads, in units of F_c, in (0,0.5]"},
-    {"elastic", "stop", K_ENUM, OFF(elastic.stop), 0, 0, 0, "force|energy", "stopping rule: force (max|F| <= tol_force) | energy (paper: relative energy change <= tol_energy)"},
-    {"elastic", "solver", K_ENUM, OFF(elastic.solver), 0, 0, 0, "newton|cg", "equilibrium solver: newton (Newton-Krylov with a multigrid preconditioner) | cg (Polak-Ribiere CG as in the paper; with stop = energy: the paper's own rule, for comparisons)"},
-    {"elastic", "tol_energy", K_DBL, OFF(elastic.tol_energy), 0, 0, POS, NULL, "relative energy change for stop = energy (paper: 1e-4)"},
-    {"elastic", "precond", K_ENUM, OFF(elastic.precond), 0, 0, 0, "auto|current|reference", "multigrid preconditioner of a run's global solves: reference (undeformed-lattice stiffness K0) | current (Gauss-Newton Hessian at each step start, from the first cascade break on) | auto (reference until a step's cascade needs more than precond_switch_inner inner iterations per global solve, then current)"},
-    {"elastic", "precond_switch_inner", K_DBL, OFF(elastic.precond_switch_inner), 0, 0, NONNEG, NULL, "precond = auto: mean inner PCG iterations per cascade global solve above which the run switches to the current-Hessian multigrid"},
-    {"elastic", "precond_rebuild_steps", K_INT, OFF(elastic.precond_rebuild_steps), 1, 1e9, 0, NULL, "current-Hessian multigrid: rebuilt at a step start once this many steps passed since the last rebuild (1 = every step) ..."},
-    {"elastic", "precond_rebuild_breaks", K_INT, OFF(elastic.precond_rebuild_breaks), 1, 1e9, 0, NULL, "... or once this many springs broke since it; between rebuilds breaks are removed from it exactly (docs/mechanics.md)"},
-    {"elastic", "max_iter", K_INT, OFF(elastic.max_iter), 1, 1e9, 0, NULL, "iteration cap of one equilibrium solve"},
-    {"fracture", "initial_broken", K_DBL, OFF(fracture.initial_broken), 0, 1, 0, NULL, "fraction of top-plane springs broken at t = 0, in [0,1]"},
-    {"fracture", "mode", K_ENUM, OFF(fracture.mode), 0, 0, 0, "tension|magnitude", "breaking rule: tension (k(|r|-a) > F_c) | magnitude (|k(|r|-a)| > F_c)"},
-    {"time", "dt_h", K_DBL, OFF(time.dt_h), 0, 0, POS, NULL, "coupling time step dt [h]"},
-    {"time", "t_end_h", K_DBL, OFF(time.t_end_h), 0, 0, NONNEG, NULL, "end time [h], >= 0"},
-    {"run", "seed", K_U64, OFF(run.seed), 0, 0, 0, NULL, "random seed (unsigned 64-bit integer)"},
-    {"run", "threads", K_INT, OFF(run.threads), 0, 1024, 0, NULL, "OpenMP threads (0 = OMP_NUM_THREADS or all cores)"},
-    {"run", "checkpoint_every_h", K_DBL, OFF(run.checkpoint_every_h), 0, 0, NONNEG, NULL, "simulated hours between checkpoints (0 = only at the end and on signals)"},
-    {"run", "checkpoint_wall_s", K_DBL, OFF(run.checkpoint_wall_s), 0, 0, POS, NULL, "at most this many wall-clock seconds between checkpoints (checked between steps and after each break of a cascade)"},
-    {"run", "stats_every_h", K_DBL, OFF(run.stats_every_h), 0, 0, POS, NULL, "interval of depth_stats.tsv rows [h]"},
-    {"run", "progress", K_ENUM, OFF(run.progress), 0, 0, 0, "auto|off", "progress on stderr: auto (a live line on a terminal; otherwise one line per simulated 10 h and a summary) | off"},
-    {"run", "vtk_times", K_LIST, OFF(run.vtk_times_h), 0, 0, NONNEG, NULL, "comma-separated VTK snapshot times [h] (empty = none)"},
+    {"lattice", "N_x", K_INT, OFF(lattice.N_x), 2, 1000, 0, NULL, "lattice cells along x (nodes N_x+1), integer >= 2", NULL},
+    {"lattice", "N_y", K_INT, OFF(lattice.N_y), 2, 1000, 0, NULL, "lattice cells along y, integer >= 2", NULL},
+    {"lattice", "N_z", K_INT, OFF(lattice.N_z), 2, 1000, 0, NULL, "lattice cells along z (depth), integer >= 2", NULL},
+    {"lattice", "boundary_xy", K_ENUM, OFF(lattice.boundary_xy), 0, 0, 0, "free|periodic", "lateral boundaries: free (the paper's block with free sides) | periodic (x and y wrap: N_x x N_y nodes per layer, the periods L_x = N_x a0, L_y = N_y a0 relaxed with the positions, zero mean lateral stress; N_x, N_y >= 3; docs/periodic.md)", "free"},
+    {"lattice", "L_x", K_DBL, OFF(lattice.L_x), 0, 0, POS, NULL, "system size along x [cm]; must be N_x a0 (a0 = L_z/N_z, cubic lattice); when not given it follows N_x a0", NULL},
+    {"lattice", "L_y", K_DBL, OFF(lattice.L_y), 0, 0, POS, NULL, "system size along y [cm]; must be N_y a0; when not given it follows N_y a0", NULL},
+    {"lattice", "L_z", K_DBL, OFF(lattice.L_z), 0, 0, POS, NULL, "system depth [cm]; sets the lattice spacing a0 = L_z/N_z", NULL},
+    {"water", "rho_L", K_DBL, OFF(water.rho_L), 0, 0, POS, NULL, "density of liquid water rho_L [kg m^-3]", NULL},
+    {"water", "rho_V0", K_DBL, OFF(water.rho_V0), 0, 0, POS, NULL, "saturation vapour density rho_V0 [kg m^-3]", NULL},
+    {"water", "theta_S", K_DBL, OFF(water.theta_S), 0, 1, R_LO_OPEN | R_HI_OPEN, NULL, "saturated water content theta_S (porosity), in (0,1)", NULL},
+    {"water", "M_w", K_DBL, OFF(water.M_w), 0, 0, POS, NULL, "molar mass of water M_w [g mol^-1]", NULL},
+    {"water", "R", K_DBL, OFF(water.R), 0, 0, POS, NULL, "gas constant R [J mol^-1 K^-1]", NULL},
+    {"water", "T", K_DBL, OFF(water.T), 0, 0, POS, NULL, "temperature T [K]", NULL},
+    {"water", "D_V", K_DBL, OFF(water.D_V), 0, 0, POS, NULL, "vapour diffusion constant D_V [m^2 s^-1]", NULL},
+    {"water", "eps_V", K_DBL, OFF(water.eps_V), 0, 0, POS, NULL, "tortuosity factor eps_V", NULL},
+    {"water", "E_p", K_DBL, OFF(water.E_p), 0, 0, POS, NULL, "potential evaporation rate E_p [g cm^-2 h^-1]", NULL},
+    {"water", "h_a", K_DBL, OFF(water.h_a), 0, 1, R_HI_OPEN, NULL, "atmospheric humidity h_a, in [0,1)", NULL},
+    {"water", "d_g", K_DBL, OFF(water.d_g), 0, 0, POS, NULL, "geometric mean particle diameter d_g [mm]", NULL},
+    {"water", "sigma_g", K_DBL, OFF(water.sigma_g), 0, 0, NONNEG, NULL, "geometric standard deviation sigma_g, >= 0", NULL},
+    {"water", "refine", K_INT, OFF(water.refine), 1, 64, 0, NULL, "water grid refinement: 1 = the lattice nodes, k = k-times finer", NULL},
+    {"water", "rtol", K_DBL, OFF(water.rtol), 0, 1e-2, R_LO_OPEN, NULL, "relative tolerance of the adaptive time integration", NULL},
+    {"water", "atol", K_DBL, OFF(water.atol), 0, 0, POS, NULL, "absolute tolerance on rho_L*theta_L+rho_V*theta_G [kg m^-3]", NULL},
+    {"water", "profile_every_h", K_DBL, OFF(water.profile_every_h), 0, 0, POS, NULL, "interval of rows in water_profiles.tsv [h]", NULL},
+    {"elastic", "k1", K_DBL, OFF(elastic.k1), 0, 0, POS, NULL, "n.n. spring constant k1*a0 (lattice units)", NULL},
+    {"elastic", "k2", K_DBL, OFF(elastic.k2), 0, 0, NONNEG, NULL, "n.n.n. spring constant k2*a0 (lattice units)", NULL},
+    {"elastic", "kappa", K_DBL, OFF(elastic.kappa), 0, 0, NONNEG, NULL, "expansion coefficient kappa; kappa*theta_S < 1", NULL},
+    {"elastic", "F_c", K_DBL, OFF(elastic.F_c), 0, 0, POS, NULL, "critical force for breaking F_c (lattice units)", NULL},
+    {"elastic", "tol_force", K_DBL, OFF(elastic.tol_force), 0, 0, POS, NULL, "equilibrium tolerance: max node force |F| (lattice units)", NULL},
+    {"elastic", "relax", K_ENUM, OFF(elastic.relax), 0, 0, 0, "fast|exact|certified", "decision rule of the cascade: fast (every decision on forces within tol_decision*F_c of the exact equilibrium; local windows, docs/fracture.md) | exact (global solve to tol_force after every break: the reference) | certified (the decisions an exact solve makes, up to round-off ties: the gap rule)", NULL},
+    {"elastic", "tol_decision", K_DBL, OFF(elastic.tol_decision), 0, 0.5, R_LO_OPEN, NULL, "relax = fast: bound on the force error of the springs a decision reads, in units of F_c, in (0,0.5]", "0.03"},
+    {"elastic", "stop", K_ENUM, OFF(elastic.stop), 0, 0, 0, "force|energy", "stopping rule: force (max|F| <= tol_force) | energy (paper: relative energy change <= tol_energy)", NULL},
+    {"elastic", "solver", K_ENUM, OFF(elastic.solver), 0, 0, 0, "newton|cg", "equilibrium solver: newton (Newton-Krylov with a multigrid preconditioner) | cg (Polak-Ribiere CG as in the paper; with stop = energy: the paper's own rule, for comparisons)", "newton"},
+    {"elastic", "tol_energy", K_DBL, OFF(elastic.tol_energy), 0, 0, POS, NULL, "relative energy change for stop = energy (paper: 1e-4)", NULL},
+    {"elastic", "precond", K_ENUM, OFF(elastic.precond), 0, 0, 0, "auto|current|reference", "multigrid preconditioner of a run's global solves: reference (undeformed-lattice stiffness K0) | current (Gauss-Newton Hessian at each step start, from the first cascade break on) | auto (reference until a step's cascade needs more than precond_switch_inner inner iterations per global solve, then current)", "reference"},
+    {"elastic", "precond_switch_inner", K_DBL, OFF(elastic.precond_switch_inner), 0, 0, NONNEG, NULL, "precond = auto: mean inner PCG iterations per cascade global solve above which the run switches to the current-Hessian multigrid", "8"},
+    {"elastic", "precond_rebuild_steps", K_INT, OFF(elastic.precond_rebuild_steps), 1, 1e9, 0, NULL, "current-Hessian multigrid: rebuilt at a step start once this many steps passed since the last rebuild (1 = every step) ...", "1"},
+    {"elastic", "precond_rebuild_breaks", K_INT, OFF(elastic.precond_rebuild_breaks), 1, 1e9, 0, NULL, "... or once this many springs broke since it; between rebuilds breaks are removed from it exactly (docs/mechanics.md)", "200"},
+    {"elastic", "max_iter", K_INT, OFF(elastic.max_iter), 1, 1e9, 0, NULL, "iteration cap of one equilibrium solve", NULL},
+    {"fracture", "initial_broken", K_DBL, OFF(fracture.initial_broken), 0, 1, 0, NULL, "fraction of top-plane springs broken at t = 0, in [0,1]", NULL},
+    {"fracture", "mode", K_ENUM, OFF(fracture.mode), 0, 0, 0, "tension|magnitude", "breaking rule: tension (k(|r|-a) > F_c) | magnitude (|k(|r|-a)| > F_c)", NULL},
+    {"time", "dt_h", K_DBL, OFF(time.dt_h), 0, 0, POS, NULL, "coupling time step dt [h]", NULL},
+    {"time", "t_end_h", K_DBL, OFF(time.t_end_h), 0, 0, NONNEG, NULL, "end time [h], >= 0", NULL},
+    {"run", "seed", K_U64, OFF(run.seed), 0, 0, 0, NULL, "random seed (unsigned 64-bit integer)", NULL},
+    {"run", "threads", K_INT, OFF(run.threads), 0, 1024, 0, NULL, "OpenMP threads (0 = OMP_NUM_THREADS or all cores)", NULL},
+    {"run", "checkpoint_every_h", K_DBL, OFF(run.checkpoint_every_h), 0, 0, NONNEG, NULL, "simulated hours between checkpoints (0 = only at the end and on signals)", NULL},
+    {"run", "checkpoint_wall_s", K_DBL, OFF(run.checkpoint_wall_s), 0, 0, POS, NULL, "at most this many wall-clock seconds between checkpoints (checked between steps and after each break of a cascade)", NULL},
+    {"run", "stats_every_h", K_DBL, OFF(run.stats_every_h), 0, 0, POS, NULL, "interval of depth_stats.tsv rows [h]", NULL},
+    {"run", "progress", K_ENUM, OFF(run.progress), 0, 0, 0, "auto|off", "progress on stderr: auto (a live line on a terminal; otherwise one line per simulated 10 h and a summary) | off", "auto"},
+    {"run", "vtk_times", K_LIST, OFF(run.vtk_times_h), 0, 0, NONNEG, NULL, "comma-separated VTK snapshot times [h] (empty = none)", NULL},
 };
 #define NKEYS (sizeof KEYS / sizeof KEYS[0])
 
@@ -316,14 +332,14 @@ int params_set(df_params *p, const char *assignment, df_error *e)
     return assign(p, trim(buf), trim(dot + 1), trim(eq + 1), e);
 }
 
-int params_load_file(df_params *p, const char *path, df_error *e)
+/* Load path over p; seen[i] = 1 for each key the file gives. */
+static int load_file(df_params *p, const char *path, unsigned char seen[NKEYS], df_error *e)
 {
     FILE *f = fopen(path, "r");
     if (!f)
         return df_error_set(e, DF_EINPUT, "config file '%s': cannot open (%s)", path, strerror(errno));
     char line[1200], section[64] = "";
-    unsigned char seen[NKEYS];
-    memset(seen, 0, sizeof seen);
+    memset(seen, 0, NKEYS);
     int lineno = 0, rc = DF_OK;
     while (fgets(line, sizeof line, f)) {
         lineno++;
@@ -385,6 +401,33 @@ int params_load_file(df_params *p, const char *path, df_error *e)
     if (rc == DF_OK && ferror(f))
         rc = df_error_set(e, DF_EINPUT, "config file '%s': cannot read (%s)", path, strerror(errno));
     fclose(f);
+    return rc;
+}
+
+int params_load_file(df_params *p, const char *path, df_error *e)
+{
+    unsigned char seen[NKEYS];
+    return load_file(p, path, seen, e);
+}
+
+int params_load_written(df_params *p, const char *path, df_error *e)
+{
+    unsigned char seen[NKEYS];
+    int rc = load_file(p, path, seen, e);
+    for (size_t i = 0; i < NKEYS && rc == DF_OK; i++) {
+        const key_desc *k = &KEYS[i];
+        if (seen[i])
+            continue;
+        if (!k->absent)
+            return df_error_set(e, DF_EINPUT,
+                                "%s has no %s.%s, which every dryfrac that writes checkpoints writes: not a run's own "
+                                "parameters (edited?)",
+                                path, k->section, k->key);
+        df_error sub;
+        df_error_clear(&sub);
+        if (parse_value(k, k->absent, p, &sub))
+            return df_error_set(e, DF_EINPUT, "internal: %s.%s: absent value: %s", k->section, k->key, sub.msg);
+    }
     return rc;
 }
 

@@ -107,6 +107,12 @@ void params_default(df_params *p);
 /* Load an INI file over p. A key may appear once per file. */
 int params_load_file(df_params *p, const char *path, df_error *e);
 
+/* Load a run's own parameters (its params.ini, or the checkpoint's copy), written in
+ * full by params_write: a key the writing build did not know takes the value that
+ * reproduces what that build did (params.c, `absent`), not today's default; a run's
+ * parameters without a key every writer knew are refused. */
+int params_load_written(df_params *p, const char *path, df_error *e);
+
 /* Apply one "section.key=value" override. */
 int params_set(df_params *p, const char *assignment, df_error *e);
 

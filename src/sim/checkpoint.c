@@ -830,7 +830,7 @@ static int params_from_text(const char *text, df_params *p, df_error *e)
     params_default(p);
     if (w != (ssize_t)n)
         rc = df_error_set(e, DF_EIO, "resume: cannot write a temporary file");
-    else if (params_load_file(p, tmpl, &sub) || params_validate(p, &sub))
+    else if (params_load_written(p, tmpl, &sub) || params_validate(p, &sub))
         rc = df_error_set(e, DF_EINPUT, "checkpoint parameters do not load: %s", sub.msg);
     unlink(tmpl);
     return rc;
@@ -967,7 +967,7 @@ int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, int relax_overr
     params_default(&p_ini);
     df_error sub;
     df_error_clear(&sub);
-    if (params_load_file(&p_ini, path, &sub) || params_validate(&p_ini, &sub))
+    if (params_load_written(&p_ini, path, &sub) || params_validate(&p_ini, &sub))
         return df_error_set(e, DF_EINPUT, "resume: %s", sub.msg);
     if ((rc = outdir_path(path, sizeof path, dir, CKPT_FILE, e)))
         return rc;

@@ -138,7 +138,7 @@ int ens_read_spec(const char *dir, ens_spec *sp, df_error *e)
     params_default(&sp->base);
     char path[4096];
     int rc = outdir_path(path, sizeof path, dir, "params.ini", e);
-    if (rc || (rc = params_load_file(&sp->base, path, e)) || (rc = params_validate(&sp->base, e)))
+    if (rc || (rc = params_load_written(&sp->base, path, e)) || (rc = params_validate(&sp->base, e)))
         return rc;
     if ((rc = outdir_path(path, sizeof path, dir, ENS_SPEC_FILE, e)))
         return rc;
