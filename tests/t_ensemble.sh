@@ -5,6 +5,7 @@
 # wall-clock rows of run_stats.tsv excepted). An interrupted ensemble is continued
 # by re-running the same command (finished members kept) and by `dryfrac resume DIR`,
 # with the same result; another specification on the same DIR is refused (exit 2).
+# Finished members whose checkpoints were deleted are kept as they are.
 # The averages are checked against an independent awk computation from cracks.tsv.
 set -u
 DRYFRAC=${DRYFRAC:-build/dryfrac}
@@ -159,6 +160,21 @@ $DRYFRAC resume "$T/serial" --until 5 > /dev/null 2>&1; rc=$?
 cmp -s "$T/before" "$T/after" || die "a refused ensemble command changed files"
 $DRYFRAC ensemble $P --seeds 3-1 -o "$T/bad" > /dev/null 2>&1; [ $? -eq 2 ] || die "--seeds 3-1 accepted"
 [ ! -e "$T/bad" ] || die "--seeds 3-1 left a directory"
+
+# finished members whose checkpoints were deleted (to keep or move only their results)
+# are kept, not run again over their outputs; one copied in with other parameters is refused
+cp -r "$T/serial" "$T/nock" && rm -rf "$T/nock/figures"
+find "$T/nock" -name checkpoint.h5 -delete
+(cd "$T/nock" && find . -type f -path './water*' | sort | xargs md5sum) > "$T/nock.before"
+$DRYFRAC resume "$T/nock" > "$T/nock.out" 2>&1 || die "resume of members without checkpoints failed: $(tail -1 "$T/nock.out")"
+[ "$(grep -c 'kept (finished before)' "$T/nock.out")" -eq 4 ] || die "members without checkpoints not kept: $(cat "$T/nock.out")"
+(cd "$T/nock" && find . -type f -path './water*' | sort | xargs md5sum) | cmp -s - "$T/nock.before" ||
+    die "members without checkpoints were changed"
+cmp -s "$T/nock/ensemble_depth.tsv" "$T/serial/ensemble_depth.tsv" || die "members without checkpoints: other averages"
+sed -i 's/^seed = 1$/seed = 9/' "$T/nock/water.d_g=0.100/seed=1/params.ini"
+$DRYFRAC resume "$T/nock" > "$T/nock2.out" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q 'holds another run' "$T/nock2.out" || die "a member with another seed: exit $rc, $(tail -2 "$T/nock2.out")"
+echo "members without checkpoints: kept unchanged; one with another seed refused"
 
 # a damaged ensemble table is refused by figures with file, line and column named
 # (the reader parsed it with atof: 'x' plotted as 0)

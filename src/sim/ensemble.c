@@ -219,11 +219,41 @@ int ens_spec_compare(const ens_spec *a, const ens_spec *b, df_error *e)
     return DF_OK;
 }
 
+/* A finished member whose checkpoint was deleted (it is the largest file, and a finished
+ * run no longer needs it): run_stats.tsv is written only after the last step's outputs
+ * are complete (sim_finish), and it says how many steps ran. Without this, the runner
+ * would take such a directory for a new member and run it again over its results. */
+static int finished_without_ckpt(const char *mdir)
+{
+    char p[4096];
+    const char *need[] = {"params.ini", "cracks.tsv", "depth_stats.tsv", "front.tsv", "run_stats.tsv"};
+    for (int i = 0; i < 5; i++)
+        if (outdir_path(p, sizeof p, mdir, need[i], NULL) || !outdir_exists(p))
+            return 0;
+    df_params par;
+    df_error e;
+    df_error_clear(&e);
+    params_default(&par);
+    if (outdir_path(p, sizeof p, mdir, "params.ini", NULL) || params_load_written(&par, p, &e) ||
+        params_validate(&par, &e) || outdir_path(p, sizeof p, mdir, "run_stats.tsv", NULL))
+        return 0;
+    FILE *f = fopen(p, "r");
+    if (!f)
+        return 0;
+    char line[256];
+    long steps = -1, v;
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, "steps\t%ld", &v) == 1)
+            steps = v;
+    fclose(f);
+    return steps >= 0 && steps == sim_n_steps(&par);
+}
+
 ens_state ens_member_state(const char *member_dir)
 {
     char p[4096];
     if (outdir_path(p, sizeof p, member_dir, CKPT_FILE, NULL) || !outdir_exists(p))
-        return ENS_NEW;
+        return finished_without_ckpt(member_dir) ? ENS_DONE : ENS_NEW;
     ckpt_data d;
     df_error e;
     df_error_clear(&e);
@@ -259,6 +289,26 @@ static long count_rows(const char *dir, const char *name)
 }
 
 /* Run member i in this process: decides fresh / resume / keep, prints the summary line. */
+/* A finished member is kept only if it is the run the ensemble asks for (a directory
+ * copied in from elsewhere may hold another). */
+static int member_params_match(const char *mdir, const df_params *want, df_error *e)
+{
+    char p[4096];
+    df_params have, w = *want;
+    df_error sub;
+    df_error_clear(&sub);
+    params_default(&have);
+    if (outdir_path(p, sizeof p, mdir, "params.ini", e))
+        return DF_EINPUT;
+    if (params_load_written(&have, p, &sub) || params_validate(&have, &sub))
+        return df_error_set(e, DF_EINPUT, "finished member %s: %s", mdir, sub.msg);
+    have.run.threads = w.run.threads = 0; /* the outputs do not depend on the thread count */
+    if (params_compare(&have, &w, &sub))
+        return df_error_set(e, DF_EINPUT, "finished member %s holds another run than the ensemble's (%s)", mdir,
+                            sub.msg);
+    return DF_OK;
+}
+
 static int run_member(const char *dir, const ens_spec *sp, int i, int rank, ens_run_fn fn, void *ctx, df_error *e)
 {
     df_params p;
@@ -271,6 +321,8 @@ static int run_member(const char *dir, const ens_spec *sp, int i, int rank, ens_
     double t0 = wall_now();
     ens_state st = ens_member_state(mdir);
     const char *what = "kept (finished before)";
+    if (st == ENS_DONE && (rc = member_params_match(mdir, &p, e)))
+        return rc;
     if (st == ENS_NEW) {
         if ((rc = outdir_prepare(mdir, 1, e)))
             return rc;

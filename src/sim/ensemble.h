@@ -45,7 +45,8 @@ int ens_is_ensemble_dir(const char *dir);
 
 /* State of a member run directory. */
 typedef enum { ENS_NEW = 0, ENS_RESUME = 1, ENS_DONE = 2 } ens_state;
-/* NEW: no checkpoint; RESUME: checkpoint of an unfinished run; DONE: final checkpoint. */
+/* NEW: no checkpoint; RESUME: checkpoint of an unfinished run; DONE: final checkpoint,
+ * or none but a run_stats.tsv of the run's full step count (checkpoint deleted). */
 ens_state ens_member_state(const char *member_dir);
 
 /* Runs one member: resume = 0 fresh run into an empty dir, 1 continue from its checkpoint.
