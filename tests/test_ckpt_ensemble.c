@@ -15,7 +15,8 @@
 #include "sim/checkpoint.h"
 #include "sim/ensemble.h"
 
-/* Fake member: records (resume flag) in DIR/calls.txt and writes a checkpoint with
+/* Fake member: records (resume flag) in DIR/calls.txt, writes DIR/params.ini as a real
+ * run does (the runner checks a finished member's parameters) and a checkpoint with
  * finished = 1 unless ctx asks to leave seed 2 unfinished. */
 typedef struct fake_ctx {
     int leave_seed2_unfinished;
@@ -31,6 +32,9 @@ static int fake_run(void *ctx, const df_params *p, const char *dir, int resume, 
         return df_error_set(e, DF_EIO, "fake: %s", path);
     fprintf(f, "%s seed=%llu d_g=%.3f\n", resume ? "resume" : "new", (unsigned long long)p->run.seed, p->water.d_g);
     fclose(f);
+    snprintf(path, sizeof path, "%s/params.ini", dir);
+    if (!(f = fopen(path, "w")) || params_write(p, f) || fclose(f))
+        return df_error_set(e, DF_EIO, "fake: %s", path);
     ckpt_data d;
     ckpt_data_init(&d);
     d.params_ini = strdup("x");
