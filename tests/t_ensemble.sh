@@ -5,7 +5,8 @@
 # wall-clock rows of run_stats.tsv excepted). An interrupted ensemble is continued
 # by re-running the same command (finished members kept) and by `dryfrac resume DIR`,
 # with the same result; another specification on the same DIR is refused (exit 2).
-# Finished members whose checkpoints were deleted are kept as they are.
+# Finished members whose checkpoints were deleted are kept as they are (alone too:
+# resume says "already finished").
 # The averages are checked against an independent awk computation from cracks.tsv.
 set -u
 DRYFRAC=${DRYFRAC:-build/dryfrac}
@@ -171,6 +172,11 @@ $DRYFRAC resume "$T/nock" > "$T/nock.out" 2>&1 || die "resume of members without
 (cd "$T/nock" && find . -type f -path './water*' | sort | xargs md5sum) | cmp -s - "$T/nock.before" ||
     die "members without checkpoints were changed"
 cmp -s "$T/nock/ensemble_depth.tsv" "$T/serial/ensemble_depth.tsv" || die "members without checkpoints: other averages"
+# the member alone: already finished, nothing changed (not "start it again with --force")
+$DRYFRAC resume "$T/nock/water.d_g=0.050/seed=2" > "$T/nock1.out" 2>&1 && grep -q 'already finished' "$T/nock1.out" ||
+    die "resume of a finished run without checkpoint: $(cat "$T/nock1.out")"
+(cd "$T/nock" && find . -type f -path './water*' | sort | xargs md5sum) | cmp -s - "$T/nock.before" ||
+    die "resume of a finished member without checkpoint changed files"
 sed -i 's/^seed = 1$/seed = 9/' "$T/nock/water.d_g=0.100/seed=1/params.ini"
 $DRYFRAC resume "$T/nock" > "$T/nock2.out" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q 'holds another run' "$T/nock2.out" || die "a member with another seed: exit $rc, $(tail -2 "$T/nock2.out")"

@@ -953,6 +953,34 @@ static int check_state(const char *path, const ckpt_data *d, const df_params *p,
     return DF_OK;
 }
 
+/* run_stats.tsv is written only after the last step's outputs are complete (sim_finish),
+ * and it says how many steps ran. */
+int ckpt_finished_without_file(const char *mdir)
+{
+    char p[4096];
+    const char *need[] = {"params.ini", "cracks.tsv", "depth_stats.tsv", "front.tsv", "run_stats.tsv"};
+    for (int i = 0; i < 5; i++)
+        if (outdir_path(p, sizeof p, mdir, need[i], NULL) || !outdir_exists(p))
+            return 0;
+    df_params par;
+    df_error e;
+    df_error_clear(&e);
+    params_default(&par);
+    if (outdir_path(p, sizeof p, mdir, "params.ini", NULL) || params_load_written(&par, p, &e) ||
+        params_validate(&par, &e) || outdir_path(p, sizeof p, mdir, "run_stats.tsv", NULL))
+        return 0;
+    FILE *f = fopen(p, "r");
+    if (!f)
+        return 0;
+    char line[256];
+    long steps = -1, v;
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, "steps\t%ld", &v) == 1)
+            steps = v;
+    fclose(f);
+    return steps >= 0 && steps == sim_n_steps(&par);
+}
+
 int ckpt_load_check(const char *dir, ckpt_data *d, df_params *p, int relax_override, df_error *e)
 {
     char path[4096];
@@ -1054,7 +1082,14 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
     int rc;
     /* a directory another process is writing: say so before anything else (the
      * lock itself is taken with the run state, sim_alloc) */
-    if ((rc = outdir_check_unused(dir, e)) || (rc = ckpt_load_check(dir, &d, &p, relax_override, e)))
+    if ((rc = outdir_check_unused(dir, e)))
+        return rc;
+    char ck[4096];
+    if (!outdir_path(ck, sizeof ck, dir, CKPT_FILE, NULL) && !outdir_exists(ck) && ckpt_finished_without_file(dir)) {
+        *finished = 1; /* its checkpoint was deleted: the results stay as they are */
+        return DF_OK;
+    }
+    if ((rc = ckpt_load_check(dir, &d, &p, relax_override, e)))
         return rc;
     if (d.finished) {
         *finished = 1;

@@ -219,41 +219,11 @@ int ens_spec_compare(const ens_spec *a, const ens_spec *b, df_error *e)
     return DF_OK;
 }
 
-/* A finished member whose checkpoint was deleted (it is the largest file, and a finished
- * run no longer needs it): run_stats.tsv is written only after the last step's outputs
- * are complete (sim_finish), and it says how many steps ran. Without this, the runner
- * would take such a directory for a new member and run it again over its results. */
-static int finished_without_ckpt(const char *mdir)
-{
-    char p[4096];
-    const char *need[] = {"params.ini", "cracks.tsv", "depth_stats.tsv", "front.tsv", "run_stats.tsv"};
-    for (int i = 0; i < 5; i++)
-        if (outdir_path(p, sizeof p, mdir, need[i], NULL) || !outdir_exists(p))
-            return 0;
-    df_params par;
-    df_error e;
-    df_error_clear(&e);
-    params_default(&par);
-    if (outdir_path(p, sizeof p, mdir, "params.ini", NULL) || params_load_written(&par, p, &e) ||
-        params_validate(&par, &e) || outdir_path(p, sizeof p, mdir, "run_stats.tsv", NULL))
-        return 0;
-    FILE *f = fopen(p, "r");
-    if (!f)
-        return 0;
-    char line[256];
-    long steps = -1, v;
-    while (fgets(line, sizeof line, f))
-        if (sscanf(line, "steps\t%ld", &v) == 1)
-            steps = v;
-    fclose(f);
-    return steps >= 0 && steps == sim_n_steps(&par);
-}
-
 ens_state ens_member_state(const char *member_dir)
 {
     char p[4096];
     if (outdir_path(p, sizeof p, member_dir, CKPT_FILE, NULL) || !outdir_exists(p))
-        return finished_without_ckpt(member_dir) ? ENS_DONE : ENS_NEW;
+        return ckpt_finished_without_file(member_dir) ? ENS_DONE : ENS_NEW;
     ckpt_data d;
     df_error e;
     df_error_clear(&e);
