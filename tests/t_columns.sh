@@ -53,8 +53,10 @@ done
 "$D" figures ens > log 2>&1 && [ -s ens/figures/columns_area.png ] && [ -s ens/figures/columns_shape.png ] &&
     [ -s ens/figures/columns_front.png ] && ok "figures: columns_area, columns_shape, columns_front" || { die "figures"; cat log; }
 
-# bad input: an unfinished member (no checkpoint); -o with an ensemble
-rm -f "bad/water.d_g=0.030/seed=2/checkpoint.h5"
+# bad input: an unfinished member (killed before its first checkpoint: no checkpoint and
+# no run_stats.tsv; without the checkpoint alone it would be a finished member); -o with
+# an ensemble
+rm -f "bad/water.d_g=0.030/seed=2/checkpoint.h5" "bad/water.d_g=0.030/seed=2/run_stats.tsv"
 "$D" polygons bad > log 2>&1; rc=$?
 [ $rc -eq 2 ] && [ "$(wc -l < log)" -eq 1 ] && [ ! -e bad/ensemble_columns.tsv ] && [ ! -e "bad/water.d_g=0.100/seed=1/polygons.tsv" ] &&
     ok "unfinished member: exit 2, one line, nothing written" || { die "unfinished member: exit $rc"; cat log; }
@@ -77,7 +79,7 @@ for Z in 1 3; do
 done
 "$D" figures bad > log 2>&1 && [ -s bad/figures/columns_area.png ] && grep -q "partial: 3 of 4 members" bad/figures/columns_area.gp &&
     ok "figures of a partial ensemble: the column figures, titled partial" || { die "figures of a partial ensemble"; cat log; }
-rm -rf nofin && cp -r bad nofin && rm -f nofin/*/seed=*/checkpoint.h5 nofin/ensemble_columns.tsv
+rm -rf nofin && cp -r bad nofin && rm -f nofin/*/seed=*/checkpoint.h5 nofin/*/seed=*/run_stats.tsv nofin/ensemble_columns.tsv
 "$D" polygons nofin --finished > log 2>&1; rc=$?
 [ $rc -eq 2 ] && [ ! -e nofin/ensemble_columns.tsv ] && ok "--finished with no finished member: exit 2" || die "--finished, none finished: exit $rc"
 "$D" polygons "ens/water.d_g=0.100/seed=1" --finished > log 2>&1; rc=$?
