@@ -24,6 +24,9 @@ cp -r ens bad
 "$D" polygons ens > log 2>&1 && [ -s ens/ensemble_columns.tsv ] && ok "polygons ENSDIR" || { die "polygons ENSDIR"; cat log; }
 rows=$(awk '!/^#/ && !/^sweep_value/' ens/ensemble_columns.tsv | wc -l)
 [ "$rows" -eq 18 ] && ok "18 rows (2 d_g x 9 planes)" || die "ensemble_columns.tsv has $rows rows"
+grep -q '^# dryfrac polygons .*min_nodes = 4, half_thickness = 1, close_gaps = 0$' ens/ensemble_columns.tsv &&
+    grep -q '^min_nodes = 4$' "ens/water.d_g=0.100/seed=1/polygons_options.ini" &&
+    ok "the options: a # line of ensemble_columns.tsv, polygons_options.ini per member" || die "the polygons options are not recorded"
 
 # column C of ensemble_columns.tsv for sweep value V, plane Z
 col() { awk -F'\t' -v v="$1" -v z="$2" -v c="$3" '/^#/ { next } $1 == "sweep_value" { for (i = 1; i <= NF; i++) k[$i] = i; next }

@@ -43,6 +43,11 @@ done
 expect per_out net_cells 0 1; expect per_out n_cells 3 16; expect per_out mean_sides 3 4
 n4=$(awk -F'\t' '$1 == 3 && $5 == 4' per_out/cells.tsv | wc -l)
 [ "$n4" -eq 16 ] || die "cells.tsv: $n4 cells of 4 sides in plane 3, want 16"
+# the options beside the tables: the defaults, and --min-nodes as given
+grep -q '^min_nodes = 4$' per_out/polygons_options.ini && grep -q '^t_h = 200$' per_out/polygons_options.ini ||
+    die "polygons_options.ini: $(cat per_out/polygons_options.ini)"
+"$D" polygons per -o per_m9 --min-nodes 9 > out.txt 2>&1 && grep -q '^min_nodes = 9$' per_m9/polygons_options.ini ||
+    die "--min-nodes 9: polygons_options.ini $(cat per_m9/polygons_options.ini 2>&1)"
 area=$(awk -F'\t' '$1 == 3 { a += $4 } END { printf "%.12g", a }' per_out/cells.tsv)
 [ "$area" = 1 ] || die "cells.tsv: the areas of plane 3 sum to $area cm2, want 1 (20x20 nodes of 0.05 cm)"
 nx=$(awk -F'\t' '$1 == 3 && $5 == 4 && $7 == 90 && $8 == 90 && $9 == 90' per_out/junctions.tsv | wc -l)

@@ -15,6 +15,7 @@
 #include "analysis/network.h"
 #include "analysis/polygons.h"
 #include "cli.h"
+#include "core/build_id.h"
 #include "core/outdir.h"
 #include "io/figures.h"
 #include "sim/ens_columns.h"
@@ -199,6 +200,29 @@ typedef struct poly_cli {
     int finished_only; /* --finished: an ensemble's finished members only */
 } poly_cli;
 
+/* The options the tables were made with, as one line (the member tables carry no comment
+ * lines: polygons_options.ini beside them; ensemble_columns.tsv: a # line). */
+static void options_line(const poly_cli *c, char *buf, size_t n)
+{
+    char t[32] = "t_end";
+    if (c->t_max >= 0)
+        snprintf(t, sizeof t, "%.17g", c->t_max);
+    snprintf(buf, n, "dryfrac polygons %s (build %s): t_h = %s, z = %s, min_nodes = %g, half_thickness = %g, close_gaps = %g",
+             DF_VERSION, df_build_id(), t, c->zlist ? c->zlist : "all", c->min_nodes, c->half_thick, c->gaps);
+}
+
+static int write_options(const char *dst, const poly_cli *c, double t_max, df_error *e)
+{
+    FILE *f = outdir_open(dst, "polygons_options.ini", "w", e);
+    if (!f)
+        return e->code;
+    char line[512];
+    options_line(c, line, sizeof line);
+    fprintf(f, "# %s\n[polygons]\nt_h = %.17g\nz = %s\nmin_nodes = %g\nhalf_thickness = %g\nclose_gaps = %g\n", line,
+            t_max, c->zlist ? c->zlist : "all", c->min_nodes, c->half_thick, c->gaps);
+    return outdir_close(f, "polygons_options.ini", e);
+}
+
 /* The analysis of one run directory, written to out (a new directory) or to dir. With
  * check = 1 only what is wrong with the input is reported (DF_EINPUT), nothing read
  * beyond params.ini, nothing written: an ensemble checks every member first. */
@@ -277,6 +301,8 @@ static int polygons_one(const char *dir, const char *out, const poly_cli *c, int
         rc = outdir_prepare(out, 0, e);
     if (!rc)
         rc = write_tables(dst, &p, t_max, pl, n, e);
+    if (!rc)
+        rc = write_options(dst, c, t_max, e);
     if (!rc && any_interior)
         rc = write_figure(dst, e);
     for (int i = 0; i < n; i++)
@@ -286,7 +312,8 @@ static int polygons_one(const char *dir, const char *out, const poly_cli *c, int
         return rc;
     if (!any_interior)
         printf("polygons: no closed interior cell in any cross-section: figure skipped\n");
-    printf("polygons: %s/polygons.tsv, polygon_sides.tsv, cells.tsv, junctions.tsv, network_hist.tsv, polygon_map.tsv%s\n",
+    printf("polygons: %s/polygons.tsv, polygon_sides.tsv, cells.tsv, junctions.tsv, network_hist.tsv, polygon_map.tsv, "
+           "polygons_options.ini%s\n",
            dst, any_interior ? ", figures/polygons.png" : "");
     return DF_OK;
 }
@@ -328,8 +355,10 @@ static int polygons_ensemble(const char *dir, const poly_cli *c, df_error *e)
         }
     if (!rc && !n_use)
         rc = df_error_set(e, DF_EINPUT, "polygons: no member of the ensemble '%s' has finished yet", dir);
+    char note[512];
+    options_line(c, note, sizeof note);
     if (!rc)
-        rc = ens_columns_write(dir, sp, use, e);
+        rc = ens_columns_write(dir, sp, use, note, e);
     if (!rc)
         printf("polygons: %d of %d members; column statistics in %s/ensemble_columns.tsv\n", n_use, nm, dir);
     free(sp);

@@ -133,7 +133,7 @@ out:
     return rc;
 }
 
-int ens_columns_write(const char *dir, const ens_spec *sp, const unsigned char *use, df_error *e)
+int ens_columns_write(const char *dir, const ens_spec *sp, const unsigned char *use, const char *note, df_error *e)
 {
     const int ns = sp->n_seeds;
     int rc = DF_OK, **Zs = calloc((size_t)ns, sizeof *Zs);
@@ -157,6 +157,8 @@ int ens_columns_write(const char *dir, const ens_spec *sp, const unsigned char *
             ns, sp->sweep_key[0] ? sp->sweep_key : "none");
     if (n_used < n_all)
         fprintf(f, "# partial: %d of the %d members (the finished ones; dryfrac polygons --finished)\n", n_used, n_all);
+    if (note)
+        fprintf(f, "# %s\n", note);
     fprintf(f, "sweep_value\tZ\tz_cm\tn_members");
     for (int k = 0; k < N_OUT; k++)
         fprintf(f, "\t%s_mean\t%s_sem", OUT_NAME[k], OUT_NAME[k]);

@@ -12,8 +12,9 @@
  * value and plane Z, mean and standard error over the members (DF_EINPUT if a member
  * lacks them, or its planes differ from the first seed's). use (NULL: all members):
  * use[i] = 0 leaves member i out (not finished); a sweep value without a member
- * gets no rows, and the header says how many members were used. */
-int ens_columns_write(const char *dir, const ens_spec *sp, const unsigned char *use, df_error *e);
+ * gets no rows, and the header says how many members were used. note (may be NULL):
+ * one more # line, the options the members' tables were made with. */
+int ens_columns_write(const char *dir, const ens_spec *sp, const unsigned char *use, const char *note, df_error *e);
 
 /* The first time t_pass at which the front z_front(t) (rows t, zf) reaches depth z > 0,
  * linear between rows, and its speed v there (the slope between those two rows); both
