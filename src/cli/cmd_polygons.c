@@ -216,10 +216,9 @@ static int write_options(const char *dst, const poly_cli *c, double t_max, df_er
     FILE *f = outdir_open(dst, "polygons_options.ini", "w", e);
     if (!f)
         return e->code;
-    char line[512];
-    options_line(c, line, sizeof line);
-    fprintf(f, "# %s\n[polygons]\nt_h = %.17g\nz = %s\nmin_nodes = %g\nhalf_thickness = %g\nclose_gaps = %g\n", line,
-            t_max, c->zlist ? c->zlist : "all", c->min_nodes, c->half_thick, c->gaps);
+    fprintf(f, "# dryfrac polygons %s (build %s): the options of the tables beside this file\n[polygons]\nt_h = %.17g\n"
+               "z = %s\nmin_nodes = %g\nhalf_thickness = %g\nclose_gaps = %g\n",
+            DF_VERSION, df_build_id(), t_max, c->zlist ? c->zlist : "all", c->min_nodes, c->half_thick, c->gaps);
     return outdir_close(f, "polygons_options.ini", e);
 }
 
