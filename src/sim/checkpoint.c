@@ -958,8 +958,10 @@ static int check_state(const char *path, const ckpt_data *d, const df_params *p,
 int ckpt_finished_without_file(const char *mdir)
 {
     char p[4096];
-    const char *need[] = {"params.ini", "cracks.tsv", "depth_stats.tsv", "front.tsv", "run_stats.tsv"};
-    for (int i = 0; i < 5; i++)
+    if (outdir_path(p, sizeof p, mdir, CKPT_FILE, NULL) || outdir_exists(p))
+        return 0;
+    const char *need[] = {"cracks.tsv", "depth_stats.tsv", "front.tsv"};
+    for (int i = 0; i < 3; i++)
         if (outdir_path(p, sizeof p, mdir, need[i], NULL) || !outdir_exists(p))
             return 0;
     df_params par;
@@ -1084,8 +1086,7 @@ int ckpt_resume(const char *dir, int quiet, double until_h, int relax_override, 
      * lock itself is taken with the run state, sim_alloc) */
     if ((rc = outdir_check_unused(dir, e)))
         return rc;
-    char ck[4096];
-    if (!outdir_path(ck, sizeof ck, dir, CKPT_FILE, NULL) && !outdir_exists(ck) && ckpt_finished_without_file(dir)) {
+    if (ckpt_finished_without_file(dir)) {
         *finished = 1; /* its checkpoint was deleted: the results stay as they are */
         return DF_OK;
     }

@@ -104,7 +104,7 @@ int ckpt_write(const struct sim *s, df_error *e);
 
 
 /* 1 if dir holds a finished run whose checkpoint was deleted (to keep only its results):
- * params.ini, the outputs, and a run_stats.tsv of the run's full step count. */
+ * no checkpoint, params.ini, the outputs, and a run_stats.tsv of the run's full step count. */
 int ckpt_finished_without_file(const char *dir);
 
 /* Read DIR/checkpoint.h5 and check it against DIR/params.ini (params_compare,
