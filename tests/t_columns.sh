@@ -7,7 +7,8 @@
 # `dryfrac figures ENSDIR` draws the three column figures; an unfinished member, or -o
 # with an ensemble, is refused with exit 2, one line and nothing written; with
 # --finished the finished members alone are averaged (the partial table checked
-# against the full one and against the lone seed), and their figures drawn.
+# against the full one and against the lone seed), and their figures drawn; the column
+# figures leave out the depths with fewer than 3 cells per member (a synthetic table).
 D=${DRYFRAC:-build/dryfrac}
 D=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
 W=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_tcol.XXXXXX") || exit 1
@@ -89,6 +90,28 @@ rm -rf nofin && cp -r bad nofin && rm -f nofin/*/seed=*/checkpoint.h5 nofin/*/se
 [ $rc -eq 2 ] && ok "--finished on one run: exit 2" || die "--finished on one run: exit $rc"
 "$D" polygons ens -o out > log 2>&1; rc=$?
 [ $rc -eq 2 ] && [ ! -e out ] && ok "-o with an ensemble: exit 2" || die "-o with an ensemble: exit $rc"
+
+# the column figures leave out the depths with fewer than 3 cells per member (one cell is
+# the whole section, two are bands), and break their lines there: a synthetic table with
+# 5, 1, 4, 2, 6 cells at Z = 0..4 must draw Z = 0 | 2 | 4, a blank line between
+mkdir fewcells && printf 'sweep_key = water.d_g\n' > fewcells/ensemble.ini
+{
+    printf '# column statistics (synthetic)\n'
+    printf 'sweep_value\tZ\tz_cm\tn_members\tcells_mean\tcells_sem'
+    for m in area_cm2 sides p6 frac_Y frac_T area_cv sqrtA_L t_front_h v_front_cm_h sqrtA_v_cm2_h; do printf '\t%s_mean\t%s_sem' $m $m; done
+    printf '\n'
+    for r in "0 5" "1 1" "2 4" "3 2" "4 6"; do
+        set -- $r
+        printf '0.050\t%s\t%s\t2\t%s\t0.5' "$1" "$(awk -v z="$1" 'BEGIN { print 0.05 * z }')" "$2"
+        for m in 1 2 3 4 5 6 7 8 9 10; do printf '\t%s.5\t0.1' "$1"; done
+        printf '\n'
+    done
+} > fewcells/ensemble_columns.tsv
+"$D" figures fewcells > log 2>&1 && [ -s fewcells/figures/columns_shape.png ] &&
+    [ "$(awk '/^#/ { next } { printf "%s,", NF ? $1 : "|" }' fewcells/figures/col_sides.dat)" = "0,|,0.1,|,0.2,|,|," ] &&
+    [ "$(awk '!/^#/ && NF { n++ } END { print n }' fewcells/figures/col_cells.dat)" -eq 5 ] &&
+    ok "column figures: depths with < 3 cells left out, the line broken there (the cells' own curve complete)" ||
+    { die "column figures at depths with few cells"; cat log fewcells/figures/col_sides.dat; }
 
 [ $fail -eq 0 ] || exit 1
 echo "t_columns: ok"

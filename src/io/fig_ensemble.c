@@ -18,6 +18,10 @@
 #include "core/tsv.h"
 
 #define FIGE_MAX 64
+/* The column figures leave out the depths where the members have fewer cells than
+ * this on average: one cell is the whole section (no closed cracks), two are bands,
+ * and their area and sides are not a column's. The table keeps every depth. */
+#define FIGE_MIN_CELLS 3.0
 
 static const char *FIGE_TERM = "set terminal pngcairo enhanced size %d,%d font 'DejaVu Sans,12'\n"
                                "set encoding utf8\nset grid\nset key box opaque\n";
@@ -141,15 +145,29 @@ static void fige_plot_values(FILE *f, const char *key, char vals[][64], int nv, 
 }
 
 /* Block k of a .dat file per sweep value: x (column cx of rows a, or z) y dy from
- * metric rows m (rows in the same order as a), finite values only. */
-static void fige_dat_metric(FILE *f, char vals[][64], int nv, const fige_row *a, const fige_row *m, size_t n, int x_is_z)
+ * metric rows m (rows in the same order as a), finite values only; with cells (the
+ * same rows: cells per member), only the depths with at least FIGE_MIN_CELLS. */
+static void fige_dat_metric(FILE *f, char vals[][64], int nv, const fige_row *a, const fige_row *m, const fige_row *cells,
+                            size_t n, int x_is_z)
 {
     for (int k = 0; k < nv; k++) {
         fprintf(f, "# %s\n", vals[k]);
+        /* a depth left out between two drawn ones breaks the line: one blank line
+         * (two would start the next index) */
+        int drawn = 0, gap = 0;
         for (size_t i = 0; i < n; i++) {
+            if (strcmp(m[i].val, vals[k]))
+                continue;
+            if (cells && !(cells[i].mean >= FIGE_MIN_CELLS)) {
+                gap = drawn;
+                continue;
+            }
             const double x = x_is_z ? m[i].z : a[i].mean;
-            if (!strcmp(m[i].val, vals[k]) && isfinite(x) && isfinite(m[i].mean))
-                fprintf(f, "%.10g\t%.10g\t%.10g\n", x, m[i].mean, isfinite(m[i].sem) ? m[i].sem : 0.0);
+            if (isfinite(x) && isfinite(m[i].mean)) {
+                fprintf(f, "%s%.10g\t%.10g\t%.10g\n", gap ? "\n" : "", x, m[i].mean, isfinite(m[i].sem) ? m[i].sem : 0.0);
+                drawn = 1;
+                gap = 0;
+            }
         }
         fprintf(f, "\n\n");
     }
@@ -161,10 +179,10 @@ static void fige_dat_metric(FILE *f, char vals[][64], int nv, const fige_row *a,
  * drying front's speed, and sqrt(A) x speed against depth), one curve per sweep value. */
 static int fige_columns(const char *dir, const char *fdir, const char *key, int *made, df_error *e)
 {
-    static const char *const MET[] = {"area_cm2", "sides", "p6", "frac_Y", "frac_T", "v_front_cm_h", "sqrtA_v_cm2_h"};
-    enum { M_AREA, M_SIDES, M_P6, M_Y, M_T, M_V, M_AV, M_N };
+    static const char *const MET[] = {"area_cm2", "sides", "p6", "frac_Y", "frac_T", "v_front_cm_h", "sqrtA_v_cm2_h", "cells"};
+    enum { M_AREA, M_SIDES, M_P6, M_Y, M_T, M_V, M_AV, M_CELLS, M_N };
     static const char *const DAT[M_N] = {"col_area.dat", "col_sides.dat", "col_p6.dat", "col_Y.dat", "col_T.dat", "col_front.dat",
-                                         "col_av.dat"};
+                                         "col_av.dat", "col_cells.dat"};
     char path[8192];
     if (outdir_path(path, sizeof path, dir, "ensemble_columns.tsv", e))
         return DF_EINPUT;
@@ -213,10 +231,10 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
                 sq[i].mean = r[M_AREA][i].mean > 0 ? sqrt(r[M_AREA][i].mean) : NAN;
                 sq[i].sem = r[M_AREA][i].mean > 0 ? 0.5 * r[M_AREA][i].sem / sq[i].mean : NAN;
             }
-            fige_dat_metric(f, vals, nv, r[M_V], sq, n[M_AREA], 0);
+            fige_dat_metric(f, vals, nv, r[M_V], sq, r[M_CELLS], n[M_AREA], 0);
             free(sq);
         } else
-            fige_dat_metric(f, vals, nv, r[k], r[k], n[k], 1);
+            fige_dat_metric(f, vals, nv, r[k], r[k], k == M_CELLS ? NULL : r[M_CELLS], n[k], 1);
         rc = outdir_close(f, DAT[k], e);
     }
     FILE *f = NULL;
@@ -226,7 +244,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
         fprintf(f, FIGE_TERM, 900, 650);
         fprintf(f, "set output 'columns_area.png'\nset logscale xy\nset key outside right top font ',10'\n"
                    "set xlabel 'depth z [cm]'\nset ylabel 'mean cell area [cm^2]'\n"
-                   "set title 'Column cross-sections: mean cell area (interior cells; mean ± s.e. over seeds%s)'\nplot ", part);
+                   "set title 'Cell area against depth (interior cells; mean ± s.e. over seeds; depths with ≥ %g cells%s)' font ',10'\nplot ",
+                FIGE_MIN_CELLS, part);
         fige_plot_values(f, key, vals, nv, "col_area.dat", "yerrorlines pt 7 ps 0.6");
         rc = outdir_close(f, "columns_area.gp", e);
         if (!rc && !(rc = fig_run_gnuplot(fdir, "columns_area", e)))
@@ -237,8 +256,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
     if (!rc) {
         fprintf(f, FIGE_TERM, 1400, 1000);
         fprintf(f, "set output 'columns_shape.png'\nset multiplot layout 2,2 title 'Column cross-sections against depth "
-                   "(planar network, interior cells; mean ± s.e. over seeds%s)'\nset xlabel 'depth z [cm]'\n"
-                   "set key top right font ',9'\n", part);
+                   "(planar network, interior cells; mean ± s.e. over seeds; depths with ≥ %g cells%s)'\nset xlabel 'depth z [cm]'\n"
+                   "set key top right font ',9'\n", FIGE_MIN_CELLS, part);
         static const char *const YL[4] = {"mean number of sides <n>", "fraction of hexagons P(n = 6)",
                                           "fraction of Y-like junctions (3 angles 120° ± 20°)",
                                           "fraction of T-like junctions (an angle 180° ± 20°)"};
@@ -257,9 +276,10 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
     if (!rc) {
         fprintf(f, FIGE_TERM, 1400, 600);
         fprintf(f, "set output 'columns_front.png'\nset multiplot layout 1,2 title 'Column size and the drying front "
-                   "(front.tsv: the depth where vapour and liquid fluxes are equal%s)'\nset key top right font ',9'\n"
+                   "(front.tsv: the depth where vapour and liquid fluxes are equal; depths with ≥ %g cells%s)'\nset key top right font ',9'\n"
                    "set logscale xy\nset xlabel 'front speed v at depth z [cm/h]'\nset ylabel 'sqrt(mean cell area) [cm]'\n"
-                   "set title 'column size against front speed (constant product: a line of slope -1)'\nplot ", part);
+                   "set title 'column size against front speed (constant product: a line of slope -1)'\nplot ", FIGE_MIN_CELLS,
+                part);
         fige_plot_values(f, key, vals, nv, "col_front.dat", "yerrorbars pt 7 ps 0.6");
         fprintf(f, "unset logscale xy\nset logscale x\nset xlabel 'depth z [cm]'\nset ylabel 'sqrt(A) v [cm^2/h]'\n"
                    "set title 'sqrt(A) x front speed against depth'\nplot ");
