@@ -8,7 +8,8 @@
 # with an ensemble, is refused with exit 2, one line and nothing written; with
 # --finished the finished members alone are averaged (the partial table checked
 # against the full one and against the lone seed), and their figures drawn; the column
-# figures leave out the depths with fewer than 3 cells per member (a synthetic table).
+# figures leave out the depths with fewer than 3 cells per member (a synthetic table); a
+# member holding another run than the ensemble's is refused.
 D=${DRYFRAC:-build/dryfrac}
 D=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
 W=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_tcol.XXXXXX") || exit 1
@@ -90,6 +91,17 @@ rm -rf nofin && cp -r bad nofin && rm -f nofin/*/seed=*/checkpoint.h5 nofin/*/se
 [ $rc -eq 2 ] && ok "--finished on one run: exit 2" || die "--finished on one run: exit $rc"
 "$D" polygons ens -o out > log 2>&1; rc=$?
 [ $rc -eq 2 ] && [ ! -e out ] && ok "-o with an ensemble: exit 2" || die "-o with an ensemble: exit $rc"
+
+# a member directory holding another run (copied in from elsewhere: here F_c edited) is
+# refused, exit 2, one line, nothing written; with --finished too
+cp -r ens mism && rm -f mism/*/seed=*/polygons.tsv mism/ensemble_columns.tsv
+sed -i 's/^F_c = .*/F_c = 0.004/' "mism/water.d_g=0.030/seed=1/params.ini"
+for fin in "" --finished; do
+    "$D" polygons mism $fin > log 2>&1; rc=$?
+    [ $rc -eq 2 ] && [ "$(wc -l < log)" -eq 1 ] && grep -q "holds another run" log && [ ! -e mism/ensemble_columns.tsv ] &&
+        [ -z "$(ls mism/*/seed=*/polygons.tsv 2>/dev/null)" ] &&
+        ok "a member with other parameters: exit 2, one line, nothing written ${fin}" || { die "member with other parameters ${fin}: exit $rc"; cat log; }
+done
 
 # the column figures leave out the depths with fewer than 3 cells per member (one cell is
 # the whole section, two are bands), and break their lines there: a synthetic table with

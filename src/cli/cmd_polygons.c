@@ -317,7 +317,8 @@ static int polygons_one(const char *dir, const char *out, const poly_cli *c, int
     return DF_OK;
 }
 
-/* An ensemble directory: every member checked (finished, a run directory) before the
+/* An ensemble directory: every member checked (finished, a run directory holding the
+ * run the ensemble asks for: a member copied in from elsewhere may not) before the
  * first is analysed, then ensemble_columns.tsv over the members (ens_columns.c).
  * With --finished (an ensemble still running, or stopped between sessions) the
  * unfinished members are skipped and named; at least one must have finished. */
@@ -347,7 +348,7 @@ static int polygons_ensemble(const char *dir, const poly_cli *c, df_error *e)
                                       mdir, dir);
                 else if (!use[i])
                     printf("polygons: member %s has not finished: skipped\n", sub);
-                else
+                else if (!(rc = ens_member_params_match(mdir, &p, e)))
                     rc = polygons_one(mdir, NULL, c, 1, e);
             } else if (use[i])
                 rc = polygons_one(mdir, NULL, c, 0, e);

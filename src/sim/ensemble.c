@@ -258,10 +258,8 @@ static long count_rows(const char *dir, const char *name)
     return n;
 }
 
-/* Run member i in this process: decides fresh / resume / keep, prints the summary line. */
-/* A finished member is kept only if it is the run the ensemble asks for (a directory
- * copied in from elsewhere may hold another). */
-static int member_params_match(const char *mdir, const df_params *want, df_error *e)
+/* A finished member is kept, or analysed, only if it is the run the ensemble asks for. */
+int ens_member_params_match(const char *mdir, const df_params *want, df_error *e)
 {
     char p[4096];
     df_params have, w = *want;
@@ -279,6 +277,7 @@ static int member_params_match(const char *mdir, const df_params *want, df_error
     return DF_OK;
 }
 
+/* Run member i in this process: decides fresh / resume / keep, prints the summary line. */
 static int run_member(const char *dir, const ens_spec *sp, int i, int rank, ens_run_fn fn, void *ctx, df_error *e)
 {
     df_params p;
@@ -291,7 +290,7 @@ static int run_member(const char *dir, const ens_spec *sp, int i, int rank, ens_
     double t0 = wall_now();
     ens_state st = ens_member_state(mdir);
     const char *what = "kept (finished before)";
-    if (st == ENS_DONE && (rc = member_params_match(mdir, &p, e)))
+    if (st == ENS_DONE && (rc = ens_member_params_match(mdir, &p, e)))
         return rc;
     if (st == ENS_NEW) {
         if ((rc = outdir_prepare(mdir, 1, e)))

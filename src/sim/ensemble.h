@@ -48,6 +48,10 @@ typedef enum { ENS_NEW = 0, ENS_RESUME = 1, ENS_DONE = 2 } ens_state;
 /* NEW: no checkpoint; RESUME: checkpoint of an unfinished run; DONE: final checkpoint,
  * or none but a run_stats.tsv of the run's full step count (checkpoint deleted). */
 ens_state ens_member_state(const char *member_dir);
+/* 0 if the member directory's params.ini is the run the ensemble asks for (want: from
+ * ens_member; the thread count aside), else DF_EINPUT naming the difference: a
+ * directory copied in from elsewhere may hold another run. */
+int ens_member_params_match(const char *member_dir, const df_params *want, df_error *e);
 
 /* Runs one member: resume = 0 fresh run into an empty dir, 1 continue from its checkpoint.
  * Returns an exit status (0 ok, 2 input, 6 interrupted, ...); prints nothing on success. */
