@@ -9,7 +9,8 @@
 # --finished the finished members alone are averaged (the partial table checked
 # against the full one and against the lone seed), and their figures drawn; the column
 # figures leave out the depths with fewer than 3 cells per member (a synthetic table); a
-# member holding another run than the ensemble's is refused.
+# member holding another run than the ensemble's is refused; columns_sweep (cell area
+# against d_g at fixed depths) from a synthetic table.
 D=${DRYFRAC:-build/dryfrac}
 D=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
 W=$(mktemp -d "${TMPDIR:-/tmp}/dryfrac_tcol.XXXXXX") || exit 1
@@ -124,6 +125,33 @@ mkdir fewcells && printf 'sweep_key = water.d_g\n' > fewcells/ensemble.ini
     [ "$(awk '!/^#/ && NF { n++ } END { print n }' fewcells/figures/col_cells.dat)" -eq 5 ] &&
     ok "column figures: depths with < 3 cells left out, the line broken there (the cells' own curve complete)" ||
     { die "column figures at depths with few cells"; cat log fewcells/figures/col_sides.dat; }
+[ ! -e fewcells/figures/columns_sweep.png ] && ok "one sweep value: no columns_sweep figure" || die "columns_sweep of one sweep value"
+
+# columns_sweep: cell area against d_g at z = 0.05, 0.1, 0.2, 0.4 cm (the nearest planes), the
+# values in ascending order, the depths with < 3 cells left out (0.4 cm here: 1 cell); a
+# synthetic table of three d_g in the order 0.100, 0.010, 0.030, area (Z + 1) d_g
+mkdir sweep3 && printf 'sweep_key = water.d_g\n' > sweep3/ensemble.ini
+{
+    printf '# column statistics (synthetic)\n'
+    printf 'sweep_value\tZ\tz_cm\tn_members\tcells_mean\tcells_sem'
+    for m in area_cm2 sides p6 frac_Y frac_T area_cv sqrtA_L t_front_h v_front_cm_h sqrtA_v_cm2_h; do printf '\t%s_mean\t%s_sem' $m $m; done
+    printf '\n'
+    for v in 0.100 0.010 0.030; do
+        for r in "0 5" "1 6" "2 4" "3 2" "4 6" "5 1" "6 1" "7 1" "8 1"; do
+            set -- $r
+            printf '%s\t%s\t%s\t2\t%s\t0.5' "$v" "$1" "$(awk -v z="$1" 'BEGIN { print 0.05 * z }')" "$2"
+            a=$(awk -v z="$1" -v v="$v" 'BEGIN { print (z + 1) * v }')
+            for m in 1 2 3 4 5 6 7 8 9 10; do printf '\t%s\t0.1' "$a"; done
+            printf '\n'
+        done
+    done
+} > sweep3/ensemble_columns.tsv
+want="z=0.05:0.01,0.02;0.03,0.06;0.1,0.2;|z=0.1:0.01,0.03;0.03,0.09;0.1,0.3;|z=0.2:0.01,0.05;0.03,0.15;0.1,0.5;|"
+"$D" figures sweep3 > log 2>&1 && [ -s sweep3/figures/columns_sweep.png ] &&
+    got=$(awk '/^# z = / { printf "z=%s:", $4; next } NF { printf "%s,%s;", $1, $2; b = 0; next } !b { printf "|"; b = 1 }' \
+          sweep3/figures/col_sweep.dat) && [ "$got" = "$want" ] &&
+    ok "columns_sweep: area against d_g at fixed depths, ascending d_g, depths with < 3 cells left out" ||
+    { die "columns_sweep: '$got'"; cat log; }
 
 [ $fail -eq 0 ] || exit 1
 echo "t_columns: ok"

@@ -173,10 +173,95 @@ static void fige_dat_metric(FILE *f, char vals[][64], int nv, const fige_row *a,
     }
 }
 
+/* The depths of columns_sweep (cm): the planes nearest to them, if within half a plane
+ * spacing. */
+static const double FIGE_SWEEP_Z[] = {0.05, 0.1, 0.2, 0.4};
+#define FIGE_N_SWEEP_Z ((int)(sizeof FIGE_SWEEP_Z / sizeof FIGE_SWEEP_Z[0]))
+
+/* columns_sweep: mean cell area against the sweep value at fixed depths, log-log, one
+ * curve per depth: the paper's "dependence of the size of columns on the particle
+ * diameter" when the sweep is water.d_g. Only for two or more sweep values that are
+ * all positive numbers; depths with fewer than FIGE_MIN_CELLS cells left out. */
+static int fige_columns_sweep(const char *fdir, const char *key, char vals[][64], int nv, const fige_row *area,
+                              const fige_row *cells, size_t n, const char *part, int *made, df_error *e)
+{
+    double x[FIGE_MAX];
+    int order[FIGE_MAX];
+    if (nv < 2)
+        return DF_OK;
+    for (int k = 0; k < nv; k++) {
+        char *end;
+        x[k] = strtod(vals[k], &end);
+        if (end == vals[k] || *end || !isfinite(x[k]) || x[k] <= 0)
+            return DF_OK;
+        order[k] = k;
+    }
+    for (int a = 1; a < nv; a++) /* ascending x (insertion sort: nv <= FIGE_MAX) */
+        for (int b = a; b > 0 && x[order[b]] < x[order[b - 1]]; b--) {
+            const int t = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = t;
+        }
+    double dz = INFINITY; /* the plane spacing: the smallest step in z of one value's rows */
+    for (size_t i = 1; i < n; i++)
+        if (!strcmp(area[i].val, area[i - 1].val) && area[i].z > area[i - 1].z && area[i].z - area[i - 1].z < dz)
+            dz = area[i].z - area[i - 1].z;
+    if (!isfinite(dz))
+        return DF_OK;
+    FILE *f = outdir_open(fdir, "col_sweep.dat", "w", e);
+    if (!f)
+        return DF_EIO;
+    int n_blk = 0;
+    double zblk[FIGE_N_SWEEP_Z];
+    for (int q = 0; q < FIGE_N_SWEEP_Z; q++) {
+        int pts = 0;
+        double zq = NAN;
+        for (int kk = 0; kk < nv; kk++) {
+            const int k = order[kk];
+            size_t best = n;
+            for (size_t i = 0; i < n; i++)
+                if (!strcmp(area[i].val, vals[k]) &&
+                    (best == n || fabs(area[i].z - FIGE_SWEEP_Z[q]) < fabs(area[best].z - FIGE_SWEEP_Z[q])))
+                    best = i;
+            if (best == n || fabs(area[best].z - FIGE_SWEEP_Z[q]) > 0.5 * dz * (1 + 1e-9) ||
+                !(cells[best].mean >= FIGE_MIN_CELLS) || !isfinite(area[best].mean))
+                continue;
+            if (!pts)
+                fprintf(f, "# z = %.10g cm\n", area[best].z);
+            fprintf(f, "%.10g\t%.10g\t%.10g\n", x[k], area[best].mean, isfinite(area[best].sem) ? area[best].sem : 0.0);
+            zq = area[best].z;
+            pts++;
+        }
+        if (pts) { /* gnuplot refuses an empty index: only blocks with points */
+            fprintf(f, "\n\n");
+            zblk[n_blk++] = zq;
+        }
+    }
+    int rc = outdir_close(f, "col_sweep.dat", e);
+    if (rc || !n_blk)
+        return rc;
+    if (!(f = outdir_open(fdir, "columns_sweep.gp", "w", e)))
+        return DF_EIO;
+    fprintf(f, FIGE_TERM, 900, 650);
+    fprintf(f, "set output 'columns_sweep.png'\nset logscale xy\nset key outside right top font ',10'\n"
+               "set xlabel '%s'\nset ylabel 'mean cell area [cm^2]'\nset offsets graph 0.05, graph 0.05, 0, 0\n"
+               "set title 'Column size against %s at fixed depths (mean ± s.e. over seeds; ≥ %g cells%s)' font ',10'\nplot ",
+            strcmp(key, "water.d_g") ? key : "particle diameter d_g [mm]",
+            !strcmp(key, "water.d_g") ? "particle diameter" : key[0] ? key : "the sweep value", FIGE_MIN_CELLS, part);
+    for (int b = 0; b < n_blk; b++)
+        fprintf(f, "%s'col_sweep.dat' index %d using 1:2:3 with yerrorlines pt 7 ps 0.7 lc %d title 'z = %.3g cm'",
+                b ? ", \\\n     " : "", b, b + 1, zblk[b]);
+    fprintf(f, "\n");
+    if (!(rc = outdir_close(f, "columns_sweep.gp", e)) && !(rc = fig_run_gnuplot(fdir, "columns_sweep", e)))
+        (*made)++;
+    return rc;
+}
+
 /* The column figures of issue 14 from ensemble_columns.tsv (dryfrac polygons ENSDIR):
  * columns_area (cell area against depth, log-log), columns_shape (sides, hexagons,
  * Y and T junctions against depth) and columns_front (column size against the
- * drying front's speed, and sqrt(A) x speed against depth), one curve per sweep value. */
+ * drying front's speed, and sqrt(A) x speed against depth), one curve per sweep value;
+ * columns_sweep (cell area against a numeric sweep value at fixed depths). */
 static int fige_columns(const char *dir, const char *fdir, const char *key, int *made, df_error *e)
 {
     static const char *const MET[] = {"area_cm2", "sides", "p6", "frac_Y", "frac_T", "v_front_cm_h", "sqrtA_v_cm2_h", "cells"};
@@ -289,6 +374,8 @@ static int fige_columns(const char *dir, const char *fdir, const char *key, int 
         if (!rc && !(rc = fig_run_gnuplot(fdir, "columns_front", e)))
             (*made)++;
     }
+    if (!rc)
+        rc = fige_columns_sweep(fdir, key, vals, nv, r[M_AREA], r[M_CELLS], n[M_AREA], part, made, e);
     for (int k = 0; k < M_N; k++)
         free(r[k]);
     return rc;
