@@ -104,22 +104,32 @@ for fin in "" --finished; do
         ok "a member with other parameters: exit 2, one line, nothing written ${fin}" || { die "member with other parameters ${fin}: exit $rc"; cat log; }
 done
 
+# synthetic DIR VALUES ROWS EXPR: an ensemble directory holding only a synthetic
+# ensemble_columns.tsv (sweep key water.d_g): for each sweep value v and each row "Z cells",
+# z = 0.05 Z cm, two members, and every metric's mean the awk expression EXPR of Z and v
+# (s.e. 0.1; the cells' s.e. 0.5)
+synthetic() {
+    mkdir "$1" && printf 'sweep_key = water.d_g\n' > "$1/ensemble.ini" || return 1
+    {
+        printf '# column statistics (synthetic)\n'
+        printf 'sweep_value\tZ\tz_cm\tn_members\tcells_mean\tcells_sem'
+        for m in area_cm2 sides p6 frac_Y frac_T area_cv sqrtA_L t_front_h v_front_cm_h sqrtA_v_cm2_h; do printf '\t%s_mean\t%s_sem' $m $m; done
+        printf '\n'
+        for v in $2; do
+            for r in $3; do
+                printf '%s\t%s\t%s\t2\t%s\t0.5' "$v" "${r%:*}" "$(awk -v z="${r%:*}" 'BEGIN { print 0.05 * z }')" "${r#*:}"
+                a=$(awk -v Z="${r%:*}" -v v="$v" "BEGIN { print $4 }")
+                for m in 1 2 3 4 5 6 7 8 9 10; do printf '\t%s\t0.1' "$a"; done
+                printf '\n'
+            done
+        done
+    } > "$1/ensemble_columns.tsv"
+}
+
 # the column figures leave out the depths with fewer than 3 cells per member (one cell is
 # the whole section, two are bands), and break their lines there: a synthetic table with
 # 5, 1, 4, 2, 6 cells at Z = 0..4 must draw Z = 0 | 2 | 4, a blank line between
-mkdir fewcells && printf 'sweep_key = water.d_g\n' > fewcells/ensemble.ini
-{
-    printf '# column statistics (synthetic)\n'
-    printf 'sweep_value\tZ\tz_cm\tn_members\tcells_mean\tcells_sem'
-    for m in area_cm2 sides p6 frac_Y frac_T area_cv sqrtA_L t_front_h v_front_cm_h sqrtA_v_cm2_h; do printf '\t%s_mean\t%s_sem' $m $m; done
-    printf '\n'
-    for r in "0 5" "1 1" "2 4" "3 2" "4 6"; do
-        set -- $r
-        printf '0.050\t%s\t%s\t2\t%s\t0.5' "$1" "$(awk -v z="$1" 'BEGIN { print 0.05 * z }')" "$2"
-        for m in 1 2 3 4 5 6 7 8 9 10; do printf '\t%s.5\t0.1' "$1"; done
-        printf '\n'
-    done
-} > fewcells/ensemble_columns.tsv
+synthetic fewcells 0.050 "0:5 1:1 2:4 3:2 4:6" "Z + 0.5"
 "$D" figures fewcells > log 2>&1 && [ -s fewcells/figures/columns_shape.png ] &&
     [ "$(awk '/^#/ { next } { printf "%s,", NF ? $1 : "|" }' fewcells/figures/col_sides.dat)" = "0,|,0.1,|,0.2,|,|," ] &&
     [ "$(awk '!/^#/ && NF { n++ } END { print n }' fewcells/figures/col_cells.dat)" -eq 5 ] &&
@@ -130,22 +140,7 @@ mkdir fewcells && printf 'sweep_key = water.d_g\n' > fewcells/ensemble.ini
 # columns_sweep: cell area against d_g at z = 0.05, 0.1, 0.2, 0.4 cm (the nearest planes), the
 # values in ascending order, the depths with < 3 cells left out (0.4 cm here: 1 cell); a
 # synthetic table of three d_g in the order 0.100, 0.010, 0.030, area (Z + 1) d_g
-mkdir sweep3 && printf 'sweep_key = water.d_g\n' > sweep3/ensemble.ini
-{
-    printf '# column statistics (synthetic)\n'
-    printf 'sweep_value\tZ\tz_cm\tn_members\tcells_mean\tcells_sem'
-    for m in area_cm2 sides p6 frac_Y frac_T area_cv sqrtA_L t_front_h v_front_cm_h sqrtA_v_cm2_h; do printf '\t%s_mean\t%s_sem' $m $m; done
-    printf '\n'
-    for v in 0.100 0.010 0.030; do
-        for r in "0 5" "1 6" "2 4" "3 2" "4 6" "5 1" "6 1" "7 1" "8 1"; do
-            set -- $r
-            printf '%s\t%s\t%s\t2\t%s\t0.5' "$v" "$1" "$(awk -v z="$1" 'BEGIN { print 0.05 * z }')" "$2"
-            a=$(awk -v z="$1" -v v="$v" 'BEGIN { print (z + 1) * v }')
-            for m in 1 2 3 4 5 6 7 8 9 10; do printf '\t%s\t0.1' "$a"; done
-            printf '\n'
-        done
-    done
-} > sweep3/ensemble_columns.tsv
+synthetic sweep3 "0.100 0.010 0.030" "0:5 1:6 2:4 3:2 4:6 5:1 6:1 7:1 8:1" "(Z + 1) * v"
 want="z=0.05:0.01,0.02;0.03,0.06;0.1,0.2;|z=0.1:0.01,0.03;0.03,0.09;0.1,0.3;|z=0.2:0.01,0.05;0.03,0.15;0.1,0.5;|"
 "$D" figures sweep3 > log 2>&1 && [ -s sweep3/figures/columns_sweep.png ] &&
     got=$(awk '/^# z = / { printf "z=%s:", $4; next } NF { printf "%s,%s;", $1, $2; b = 0; next } !b { printf "|"; b = 1 }' \
